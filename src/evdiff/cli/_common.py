@@ -1,0 +1,39 @@
+"""Helpers shared by the sub-commands: one way to print JSON and to turn evdiff's own
+input errors into a one-line message and exit code 2 (no traceback for bad input)."""
+
+from __future__ import annotations
+
+import json
+import math
+from contextlib import contextmanager
+
+import typer
+
+from evdiff.errors import EvdiffInputError
+
+
+def _clean(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if hasattr(value, "item"):  # numpy scalar
+        return _clean(value.item())
+    return value
+
+
+def print_json(obj) -> None:
+    """Print ``obj`` as JSON; non-finite floats become ``null`` (JSON has no NaN)."""
+    typer.echo(json.dumps(_clean(obj), indent=2))
+
+
+@contextmanager
+def input_errors():
+    """Report an :class:`EvdiffInputError` as ``error: ...`` on stderr, exit code 2."""
+    try:
+        yield
+    except EvdiffInputError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(code=2) from None

@@ -1,0 +1,59 @@
+"""The paper's error metrics (E34-E36) and the other numbers a run is judged by.
+
+e_beta = (1/t_w) integral over the window of |beta* - beta| dt, beta* = 0, and
+e_r = (1/t_w) integral of |r* - r| dt with r* = vx delta / l (neutral steer), where the
+window is the scenario's: the 5 s after a step's onset, the 6 s of a sine (the spans the
+paper's figures show). A run that lost stability inside the window is averaged over the
+part it lived (``window_complete`` False): the table then says it diverged, and when.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _trapz(y, x):
+    if len(x) < 2:
+        return 0.0
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
+
+
+def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
+    """Metrics of a :class:`~evdiff.solution.Solution`; all values finite floats/bools."""
+    t = sol.t
+    if window is None:
+        window = sol.scenario.window if sol.scenario is not None else (float(t[0]), float(t[-1]))
+    t0, t1 = window
+    sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    tw = t[sel]
+    beta = sol["side_slip_rad"]
+    r_err = sol["yaw_rate_target_radps"] - sol["yaw_rate_radps"]
+    span = float(tw[-1] - tw[0]) if len(tw) > 1 else 0.0
+    e_beta = _trapz(np.abs(beta[sel]), tw) / span if span > 0 else 0.0  # E34 (beta* = 0)
+    e_r = _trapz(np.abs(r_err[sel]), tw) / span if span > 0 else 0.0  # E35, E36
+    kin = sol["slip_ratio_inner"]
+    i_peak = int(np.argmax(np.abs(kin[sel]))) if len(tw) else 0
+    out = {
+        "e_beta": e_beta,
+        "e_r": e_r,
+        "window_start_s": float(t0),
+        "window_end_s": float(t1),
+        "window_complete": bool(len(tw) > 0 and tw[-1] >= t1 - 1.5 * _dt(t)),
+        "stable": bool(sol.stable),
+        "cause": sol.cause,
+        "t_loss": float(sol.t_loss_s) if sol.t_loss_s is not None else -1.0,
+        "peak_abs_beta": float(np.max(np.abs(beta[sel]))) if len(tw) else 0.0,
+        "peak_abs_yaw_rate_error": float(np.max(np.abs(r_err[sel]))) if len(tw) else 0.0,
+        "peak_inner_slip_ratio": float(kin[sel][i_peak]) if len(tw) else 0.0,
+        "min_vx": float(np.min(sol["vx_mps"])),
+        "peak_abs_torque_difference": float(np.max(np.abs(sol["torque_rr_Nm"] - sol["torque_rl_Nm"]))),
+    }
+    for w in ("rl", "rr"):
+        p = sol[f"power_{w}_W"]
+        out[f"energy_drawn_{w}_J"] = _trapz(np.maximum(p, 0.0), t)
+        out[f"energy_regen_{w}_J"] = _trapz(np.maximum(-p, 0.0), t)
+    return out
+
+
+def _dt(t):
+    return float(t[1] - t[0]) if len(t) > 1 else 0.0

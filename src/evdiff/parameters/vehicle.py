@@ -1,0 +1,274 @@
+"""Vehicle parameter sets: typed, validated, loaded from YAML.
+
+A vehicle file is plain data (see ``presets/fsae-ev.yaml``). It is validated into the
+:class:`Vehicle` model below: unknown keys, missing values, wrong types and non-physical
+values are refused with one :class:`~evdiff.errors.VehicleFileError` that names the file,
+the field, its line and what is wrong. Every field carries its unit in its name.
+
+Wheel numbering follows the paper: 1 front-left, 2 front-right, 3 rear-right, 4 rear-left.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from evdiff.errors import VehicleFileError
+
+PRESET_DIR = Path(__file__).parent / "presets"
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Chassis(_Section):
+    """Rigid body: mass, geometry and inertia (PAPER.md Table 1 plus chosen values)."""
+
+    mass_kg: float = Field(gt=0, description="total vehicle mass m")
+    lf_m: float = Field(description="CG to front axle")
+    lr_m: float = Field(description="CG to rear axle")
+    track_front_m: float = Field(gt=0, description="front track df")
+    track_rear_m: float = Field(gt=0, description="rear track dr")
+    cg_height_m: float = Field(ge=0, description="CG height h above ground")
+    roll_inertia_kgm2: float = Field(gt=0, description="roll moment of inertia Ix")
+    yaw_inertia_kgm2: float = Field(gt=0, description="yaw moment of inertia Iz")
+    unsprung_mass_front_kg: float = Field(ge=0, description="front axle unsprung mass m_uf (both wheels)")
+    unsprung_mass_rear_kg: float = Field(ge=0, description="rear axle unsprung mass m_ur (both wheels)")
+    unsprung_cg_height_front_m: float = Field(ge=0, description="height h_f of the front unsprung mass")
+    unsprung_cg_height_rear_m: float = Field(ge=0, description="height h_r of the rear unsprung mass")
+
+    @model_validator(mode="after")
+    def _geometry(self):
+        if self.lf_m + self.lr_m <= 0:
+            raise ValueError(f"lf_m + lr_m must be > 0 (wheelbase), got {self.lf_m + self.lr_m}")
+        if self.lf_m <= 0 or self.lr_m <= 0:
+            raise ValueError("the CG must lie between the axles: lf_m and lr_m must both be > 0")
+        if self.unsprung_mass_front_kg + self.unsprung_mass_rear_kg >= self.mass_kg:
+            raise ValueError("unsprung masses must be smaller than the total mass")
+        return self
+
+    @property
+    def wheelbase_m(self) -> float:
+        return self.lf_m + self.lr_m
+
+    @property
+    def sprung_mass_kg(self) -> float:
+        return self.mass_kg - self.unsprung_mass_front_kg - self.unsprung_mass_rear_kg
+
+
+class Suspension(_Section):
+    """Roll model (E4, E9, E10, E12): stiffness, damping, their split, roll centres,
+    roll steer and camber."""
+
+    roll_stiffness_Nm_per_rad: float = Field(gt=0, description="total roll stiffness k")
+    roll_damping_Nms_per_rad: float = Field(ge=0, description="total roll damping c")
+    roll_stiffness_front_fraction: float = Field(ge=0, le=1, description="k_f / k")
+    roll_damping_front_fraction: float = Field(ge=0, le=1, description="c_f / c")
+    roll_centre_height_front_m: float = Field(ge=0, description="e_f")
+    roll_centre_height_rear_m: float = Field(ge=0, description="e_r")
+    roll_steer_front_rad_per_rad: float = Field(description="C_delta front (E9): steer per roll")
+    roll_steer_rear_rad_per_rad: float = Field(description="C_delta rear (E9)")
+    camber_per_roll_front_rad_per_rad: float = Field(
+        description="ISO inclination of the front wheels per rad of body roll (1 = follows the body)")
+    camber_per_roll_rear_rad_per_rad: float = Field(description="same, rear wheels")
+    gravity_roll_moment: bool = Field(description="include m_s g h_s sin(phi) in the roll balance")
+    load_transfer_time_constant_s: float = Field(
+        gt=0, description="lag of the accelerations ax, ay that enter the load transfer (E10)")
+
+
+class Wheels(_Section):
+    """Wheel spin (E7, E19)."""
+
+    radius_m: float = Field(gt=0, description="effective rolling radius R used in E7, E19, E21")
+    spin_inertia_front_kgm2: float = Field(gt=0, description="J of one front wheel")
+    spin_inertia_rear_kgm2: float = Field(gt=0, description="J of one rear wheel plus its motor, reflected")
+    rolling_resistance_arm_m: float = Field(ge=0, description="a in E19: rolling resistance torque Fz a")
+
+
+class Steering(_Section):
+    mode: Literal["single", "ackermann"] = Field(
+        description="'single': both fronts at delta; 'ackermann': left/right from cot(delta) = (cot d1 + cot d2)/2")
+
+
+class Powertrain(_Section):
+    """One motor per rear wheel; torques and limits at the wheel."""
+
+    peak_power_W: float = Field(gt=0, description="peak power of each motor (Table 1)")
+    torque_cap_Nm: float = Field(gt=0, description="wheel torque cap of each motor")
+    time_constant_s: float = Field(ge=0, description="first-order torque lag; 0 = torque applied (E20)")
+    regenerative: bool = Field(description="motors may brake (negative torque) electrically")
+
+
+class Tyre(_Section):
+    file: str = Field(min_length=1, description="MF 6.1 .tir file: a shipped name or a path (relative to the vehicle file)")
+    road_friction_scale: float = Field(gt=0, description="LMUX = LMUY: road grip / test-rig grip")
+    pressure_Pa: float | None = Field(default=None, gt=0, description="inflation pressure; None = the file's INFLPRES")
+
+
+class SpeedUnit(_Section):
+    """PID from (vx* - vx) to the base torque of each rear wheel."""
+
+    kp_Nm_per_mps: float
+    ki_Nm_per_m: float
+    kd_Nms2_per_m: float = 0.0
+
+
+class AckermannGains(_Section):
+    """Per-wheel PI loops on (w* - w), E1."""
+
+    kp_Nms_per_rad: float
+    ki_Nm_per_rad: float
+    speed_source: Literal["demanded", "measured"] = Field(description="which speed feeds vr in E1")
+
+
+class SideSlipGains(_Section):
+    """Side-slip PID (E25-E30), gains per unit of the scheduled plant gain Z0 R / Z2."""
+
+    kp: float = Field(description="proportional gain, dimensionless (times Z0 R/Z2)")
+    ki_per_s: float = Field(description="integral gain (1/s), times Z0 R/Z2; 1/ki is the design time constant")
+    kd_s: float = Field(description="derivative gain (s), times Z0 R/Z2")
+    feedforward: bool = Field(description="add the zero-side-slip torque difference dT* (E24)")
+    handover_speed_mps: float = Field(ge=0, description="below this, fade to an open differential")
+    handover_width_mps: float = Field(gt=0, description="width of the linear fade")
+    max_torque_difference_Nm: float = Field(gt=0, description="|dT| limit of the side-slip unit")
+    derivative_filter_s: float = Field(ge=0, description="time constant of the D-term filter")
+
+
+class Controllers(_Section):
+    sample_time_s: float = Field(gt=0, description="controller sampling time ts")
+    speed: SpeedUnit
+    ackermann: AckermannGains
+    side_slip: SideSlipGains
+
+
+class Vehicle(_Section):
+    """A complete vehicle: chassis, suspension, wheels, steering, powertrain, tyre, and the
+    default controller settings for it."""
+
+    name: str
+    source: str = Field(description="where the values come from")
+    chassis: Chassis
+    suspension: Suspension
+    wheels: Wheels
+    steering: Steering
+    powertrain: Powertrain
+    tyre: Tyre
+    controllers: Controllers
+    base_dir: str | None = Field(default=None, description="folder relative tyre paths are taken from (set by the loader)")
+
+    @property
+    def wheelbase_m(self) -> float:
+        return self.chassis.wheelbase_m
+
+    def tyre_path(self) -> Path:
+        """The .tir file this vehicle uses, resolved (shipped name or path)."""
+        from evdiff.tyre import resolve_tyre_path
+
+        return resolve_tyre_path(self.tyre.file, relative_to=self.base_dir)
+
+    def magic_formula(self):
+        """The tyre model with the road friction scaling applied (LMUX = LMUY)."""
+        from evdiff.tyre import MagicFormula
+
+        s = self.tyre.road_friction_scale
+        return MagicFormula.from_tir(self.tyre_path(), LMUX=s, LMUY=s)
+
+    def replace(self, **changes) -> "Vehicle":
+        """A copy with dotted-path changes, validated: ``v.replace(**{"chassis.mass_kg": 300})``."""
+        data = self.model_dump()
+        for dotted, value in changes.items():
+            _set_dotted(data, dotted, value)
+        return validate_vehicle(data, origin=f"{self.name} (modified)")
+
+
+def _set_dotted(data: dict, dotted: str, value) -> None:
+    keys = dotted.split(".")
+    node = data
+    for k in keys[:-1]:
+        if not isinstance(node, dict) or k not in node:
+            raise VehicleFileError(f"unknown vehicle parameter '{dotted}'")
+        node = node[k]
+    if not isinstance(node, dict) or keys[-1] not in node:
+        raise VehicleFileError(f"unknown vehicle parameter '{dotted}'")
+    node[keys[-1]] = value
+
+
+def _line_of(node: yaml.Node | None, loc: tuple) -> int | None:
+    """Line (1-based) of the YAML node at ``loc`` (the deepest one that exists)."""
+    line = None
+    for key in loc:
+        if not isinstance(node, yaml.MappingNode):
+            break
+        for knode, vnode in node.value:
+            if knode.value == key:
+                line = knode.start_mark.line + 1
+                node = vnode
+                break
+        else:
+            break
+    return line
+
+
+def _format_errors(err: ValidationError, origin: str, root: yaml.Node | None) -> str:
+    lines = []
+    for e in err.errors():
+        loc = tuple(str(x) for x in e["loc"])
+        field = ".".join(loc) if loc else "(top level)"
+        kind = e["type"]
+        if kind == "extra_forbidden":
+            what = "unknown key"
+        elif kind == "missing":
+            what = "missing value"
+        else:
+            what = e["msg"]
+            if "input" in e and not isinstance(e["input"], dict):
+                what += f" (got {e['input']!r})"
+        line = _line_of(root, loc)
+        where = f"{origin}, line {line}" if line else origin
+        lines.append(f"{where}: field '{field}': {what}")
+    return "; ".join(lines)
+
+
+def validate_vehicle(data: dict, origin: str = "<vehicle>", root: yaml.Node | None = None) -> Vehicle:
+    """Validate a mapping into a :class:`Vehicle`; errors name ``origin`` and the field."""
+    if not isinstance(data, dict):
+        raise VehicleFileError(f"{origin}: a vehicle file must be a mapping of sections, got {type(data).__name__}")
+    try:
+        return Vehicle.model_validate(data)
+    except ValidationError as err:
+        raise VehicleFileError(_format_errors(err, origin, root)) from None
+
+
+def preset_names() -> list[str]:
+    """Names of the shipped vehicle presets."""
+    return sorted(p.stem for p in PRESET_DIR.glob("*.yaml"))
+
+
+def load_vehicle(name_or_path: str | Path = "fsae-ev", **changes) -> Vehicle:
+    """Load a shipped preset by name (``"fsae-ev"``) or a user's YAML file by path.
+
+    ``changes`` are dotted-path overrides, e.g. ``load_vehicle("fsae-ev",
+    **{"tyre.road_friction_scale": 0.5})``.
+    """
+    p = Path(name_or_path)
+    if not p.suffix and (PRESET_DIR / f"{p.name}.yaml").exists() and not p.exists():
+        p = PRESET_DIR / f"{p.name}.yaml"
+    if not p.exists():
+        raise VehicleFileError(
+            f"{name_or_path}: no such vehicle file, and not a preset (presets: {', '.join(preset_names())})")
+    text = p.read_text()
+    try:
+        root = yaml.compose(text)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f", line {mark.line + 1}" if mark else ""
+        raise VehicleFileError(f"{p}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+    if isinstance(data, dict) and "base_dir" not in data:
+        data["base_dir"] = str(p.parent.resolve())
+    vehicle = validate_vehicle(data, origin=str(p), root=root)
+    return vehicle.replace(**changes) if changes else vehicle

@@ -1,0 +1,151 @@
+"""Scenarios: what the driver does. A scenario is data (YAML or Python): the steering
+input, the target speed held by the speed unit (throttle fixed), the initial straight
+running and the duration, and the window the paper's error metrics (E34-E36) use.
+
+Steering kinds:
+
+- ``step``: 0 before ``onset_s``, then ``amplitude_rad`` (reached linearly over
+  ``ramp_s`` if given);
+- ``sine``: ``amplitude_rad * sin(2 pi frequency_Hz (t - onset_s))`` from ``onset_s`` on;
+  the paper's 0.1 sin(pi t/3) is frequency 1/6 Hz;
+- ``table``: linear interpolation in (``times_s``, ``steer_rad``), for any other input.
+
+The car runs straight at ``speed_mps`` until the onset; evdiff starts it trimmed at that
+speed, so the paper's 10 s of straight running shrink to ``onset_s`` (1 s by default).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from evdiff.errors import ScenarioError
+from evdiff.scenarios import kernels as K
+
+BUILTIN_DIR = Path(__file__).parent / "builtin"
+
+
+class Scenario(BaseModel):
+    """One test: steering, speed, duration and the metric window."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = "custom"
+    kind: Literal["step", "sine", "table"]
+    amplitude_rad: float = 0.0
+    frequency_Hz: float = Field(default=1.0 / 6.0, gt=0)
+    onset_s: float = Field(default=1.0, ge=0)
+    ramp_s: float = Field(default=0.0, ge=0)
+    speed_mps: float = Field(default=15.0, gt=0)
+    duration_s: float | None = Field(default=None, gt=0, description="default: onset + window")
+    window_s: float | None = Field(default=None, gt=0, description="metric window after the onset; default 5 s for a step, 6 s for a sine")
+    times_s: list[float] | None = None
+    steer_rad: list[float] | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.kind == "table":
+            if not self.times_s or not self.steer_rad or len(self.times_s) != len(self.steer_rad):
+                raise ValueError("a 'table' scenario needs times_s and steer_rad of equal, non-zero length")
+            if len(self.times_s) < 2 or np.any(np.diff(self.times_s) <= 0):
+                raise ValueError("times_s must have at least two strictly increasing values")
+        elif self.times_s is not None or self.steer_rad is not None:
+            raise ValueError("times_s/steer_rad belong to a 'table' scenario only")
+        if abs(self.amplitude_rad) >= 0.6:
+            raise ValueError(f"amplitude_rad = {self.amplitude_rad} rad is beyond any road-wheel steer angle (|delta| < 0.6 rad)")
+        return self
+
+    @property
+    def metric_window_s(self) -> float:
+        if self.window_s is not None:
+            return self.window_s
+        if self.kind == "sine":
+            return 6.0
+        if self.kind == "table":
+            return self.times_s[-1] - self.onset_s
+        return 5.0
+
+    @property
+    def window(self) -> tuple[float, float]:
+        """(start, end) of the metric window in s."""
+        return self.onset_s, self.onset_s + self.metric_window_s
+
+    @property
+    def total_duration_s(self) -> float:
+        return self.duration_s if self.duration_s is not None else self.window[1]
+
+    def packed(self) -> np.ndarray:
+        """The float64 vector the compiled steering function reads."""
+        kind = {"step": K.STEP, "sine": K.SINE, "table": K.TABLE}[self.kind]
+        n = len(self.times_s) if self.kind == "table" else 0
+        sp = np.zeros(K.N_SPARAM_FIXED + 2 * n)
+        sp[K.P_KIND], sp[K.P_AMP], sp[K.P_ONSET] = kind, self.amplitude_rad, self.onset_s
+        sp[K.P_RAMP], sp[K.P_FREQ], sp[K.P_NTAB] = self.ramp_s, self.frequency_Hz, n
+        if n:
+            sp[K.P_TAB:K.P_TAB + n] = self.times_s
+            sp[K.P_TAB + n:] = self.steer_rad
+        return sp
+
+    def steer(self, t):
+        """Steer angle (rad) at time(s) ``t``."""
+        sp = self.packed()
+        if np.ndim(t) == 0:
+            return K.steer_angle(sp, float(t))
+        return np.array([K.steer_angle(sp, float(ti)) for ti in np.ravel(t)]).reshape(np.shape(t))
+
+
+def step(amplitude_rad: float, speed_mps: float = 15.0, onset_s: float = 1.0, ramp_s: float = 0.0, **kw) -> Scenario:
+    """A step steer."""
+    return Scenario(name=kw.pop("name", f"step {amplitude_rad:g} rad"), kind="step",
+                    amplitude_rad=amplitude_rad, speed_mps=speed_mps, onset_s=onset_s, ramp_s=ramp_s, **kw)
+
+
+def sine(amplitude_rad: float, frequency_Hz: float = 1.0 / 6.0, speed_mps: float = 15.0, onset_s: float = 1.0, **kw) -> Scenario:
+    """A sine steer."""
+    return Scenario(name=kw.pop("name", f"sine {amplitude_rad:g} rad"), kind="sine", amplitude_rad=amplitude_rad,
+                    frequency_Hz=frequency_Hz, speed_mps=speed_mps, onset_s=onset_s, **kw)
+
+
+def builtin_names() -> list[str]:
+    return sorted(p.stem for p in BUILTIN_DIR.glob("*.yaml"))
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """A built-in scenario by name (``step-0.1``) or a user's YAML file."""
+    p = Path(name_or_path)
+    if not p.exists() and (BUILTIN_DIR / f"{p.name}.yaml").exists():
+        p = BUILTIN_DIR / f"{p.name}.yaml"
+    if not p.exists():
+        raise ScenarioError(f"{name_or_path}: no such scenario file, and not a built-in ({', '.join(builtin_names())})")
+    try:
+        data = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{p}: not valid YAML: {exc}") from None
+    return scenario_from_dict(data, origin=str(p))
+
+
+def scenario_from_dict(data, origin: str = "<scenario>") -> Scenario:
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{origin}: a scenario must be a mapping")
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as err:
+        msgs = []
+        for e in err.errors():
+            field = ".".join(str(x) for x in e["loc"]) or "(top level)"
+            what = {"extra_forbidden": "unknown key", "missing": "missing value"}.get(e["type"], e["msg"])
+            msgs.append(f"{origin}: field '{field}': {what}")
+        raise ScenarioError("; ".join(msgs)) from None
+
+
+def paper_scenarios(speed_mps: float = 15.0) -> list[Scenario]:
+    """The paper's four tests at 15 m/s: steps of 0.1 and 0.12 rad, sines 0.1 and 0.13
+    sin(pi t / 3)."""
+    return [load_scenario(n).model_copy(update={"speed_mps": speed_mps})
+            for n in ("step-0.1", "step-0.12", "sine-0.1", "sine-0.13")]
+
+
