@@ -189,8 +189,10 @@ def vehicle_rhs(x, u, vp, tp, dx, aux):
             gamma = vp[V_CGR] * phi
             j_spin = vp[V_JR]
         di = aux[A_DELTA + i]
-        cd = math.cos(di)
-        sd = math.sin(di)
+        if di == 0.0:  # unsteered wheel: skip two transcendentals, same numbers
+            cd, sd = 1.0, 0.0
+        else:
+            cd, sd = math.cos(di), math.sin(di)
         # wheel-centre velocity in the wheel frame (E8 and its lateral companion)
         ux = vx - yi * r
         uy = vy + xi * r

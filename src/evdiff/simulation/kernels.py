@@ -1,17 +1,23 @@
 """The fixed-step integrator and the closed loop, compiled.
 
-Integrator: classical Runge-Kutta 4 at a fixed step ``h``. The controller is sampled every
-``ts`` (zero-order hold on its torques and on the scenario's steer angle); each control
-period is split into ``n`` equal RK4 sub-steps with ``h = ts / n <= h_max``.
+Integrator: explicit Runge-Kutta at a fixed step ``h``, Heun's method (order 2, the
+default) or the classical RK4. The controller is sampled every ``ts`` (zero-order hold on
+its torques and on the scenario's steer angle); each control period is split into ``n``
+equal sub-steps with ``h = ts / n <= h_max``.
+
+Accuracy. On the paper's 0.1 rad step at 15 m/s, Heun at h = 1 ms differs from RK4 at
+h = 0.125 ms (converged to 1e-9 rad) by at most 1.5e-6 rad in side slip and 4e-5 rad/s in
+yaw rate (tests/simulation/test_integrator.py keeps the halving check); RK4 at 1 ms by
+2e-8 rad. Heun at 1 ms costs half of RK4 and is the default.
 
 Validity. The wheel-spin modes are the stiff part of the model: their rate is
-lambda = Kx R^2 / (J vx) (TYRE.md section 10), 670 1/s for the fsae-ev front wheels at
+lambda = Kx R^2 / (J vx) (TYRE.md section 10), ~700 1/s for the fsae-ev front wheels at
 15 m/s. Before every control period the loop evaluates lambda at the present loads and
-speed and raises ``n`` until lambda * h <= LAMBDA_H_MAX (= 1.5; RK4 is stable to 2.78 on
-the real axis and at 1.5 still damps the mode like the exact solution, 0.27 against 0.22
-per step). Below V_MIN_VALID the slip ratio's denominator and lambda grow without bound:
-the loop stops and reports a speed collapse instead of returning wrong numbers; it also
-refuses a period that would need more than N_SUB_MAX sub-steps.
+speed and raises ``n`` until lambda * h <= 1.0 (Heun, stable to 2.0 on the real axis) or
+1.5 (RK4, stable to 2.78), so the mode is always integrated stably and damped. Below
+V_MIN_VALID (1 m/s) the slip ratio's denominator and lambda grow without bound: the loop
+stops and reports a speed collapse instead of returning wrong numbers; it also refuses a
+period that would need more than N_SUB_MAX sub-steps.
 """
 
 from __future__ import annotations
@@ -32,6 +38,7 @@ from evdiff.models.vehicle import (
 from evdiff.scenarios.kernels import steer_angle
 
 LAMBDA_H_MAX = 1.5
+LAMBDA_H_MAX_RK2 = 1.0
 N_SUB_MAX = 200
 V_MIN_VALID = 1.0  # m/s
 
@@ -53,11 +60,21 @@ CAUSE_NAMES = ("stable", "side slip beyond limit", "spin", "speed collapse", "wh
 
 
 @njit
-def rk4_step(x, u, vp, tp, h, work, aux):
-    """One RK4 step of ``h`` seconds, in place. ``work`` is a (5, N_STATE) scratch array."""
+def rk_step(x, u, vp, tp, h, order, work, aux, k1_done):
+    """One explicit Runge-Kutta step of ``h`` seconds, in place: ``order`` 4 is the
+    classical RK4, 2 is Heun's method. ``work`` is a (5, N_STATE) scratch array whose
+    row 0 holds the derivative at ``x`` when ``k1_done`` (it was evaluated to log)."""
     k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
     n = x.shape[0]
-    vehicle_rhs(x, u, vp, tp, k1, aux)
+    if not k1_done:
+        vehicle_rhs(x, u, vp, tp, k1, aux)
+    if order == 2:
+        for i in range(n):
+            xt[i] = x[i] + h * k1[i]
+        vehicle_rhs(xt, u, vp, tp, k2, aux)
+        for i in range(n):
+            x[i] += 0.5 * h * (k1[i] + k2[i])
+        return
     for i in range(n):
         xt[i] = x[i] + 0.5 * h * k1[i]
     vehicle_rhs(xt, u, vp, tp, k2, aux)
@@ -72,25 +89,31 @@ def rk4_step(x, u, vp, tp, h, work, aux):
 
 
 @njit
-def substeps(x, vp, tp, aux, ts, h_max):
-    """How many RK4 sub-steps the next control period needs (see module docstring)."""
+def substeps(x, vp, tp, aux, ts, h_max, order):
+    """How many sub-steps the next control period needs (see module docstring)."""
     n = int(math.ceil(ts / h_max - 1e-9))
     lam = spin_mode_rate(x, vp, tp, aux)
-    n_stiff = int(math.ceil(ts * lam / LAMBDA_H_MAX))
+    n_stiff = int(math.ceil(ts * lam / (LAMBDA_H_MAX if order == 4 else LAMBDA_H_MAX_RK2)))
     return max(n, n_stiff, 1)
 
 
 @njit
-def advance(x, u, vp, tp, ts, h_max, work, aux):
-    """Integrate one control period with constant inputs. Returns the number of
-    sub-steps used, or -1 if it would need more than N_SUB_MAX (the state is then left
-    as it was)."""
-    n = substeps(x, vp, tp, aux, ts, h_max)
+def advance(x, u, vp, tp, ts, h_max, order, work, aux, log, row, t):
+    """Integrate one control period with constant inputs. If ``row >= 0`` the log row
+    ``row`` is written at the period's start from the first stage's evaluation (logging
+    costs no extra right-hand side). Returns the number of sub-steps used, or -1 if it
+    would need more than N_SUB_MAX (the state is then left as it was)."""
+    n = substeps(x, vp, tp, aux, ts, h_max, order)
     if n > N_SUB_MAX:
         return -1
     h = ts / n
-    for _ in range(n):
-        rk4_step(x, u, vp, tp, h, work, aux)
+    for j in range(n):
+        k1_done = False
+        if j == 0 and row >= 0:
+            vehicle_rhs(x, u, vp, tp, work[0], aux)
+            write_log(log, row, t, x, u, aux)
+            k1_done = True
+        rk_step(x, u, vp, tp, h, order, work, aux, k1_done)
     if vp[V_TAUM] <= 0.0:
         # torque applied (E20): the torque states just record what was applied
         x[S_T3] = aux[A_TQ3]
@@ -141,9 +164,9 @@ def check_stability(x, aux, vx_target, lim):
 
 
 @njit
-def write_log(log, row, t, x, u, vp, tp, dx, aux):
-    """One log row at time t: state, inputs and the right-hand side's outputs there."""
-    vehicle_rhs(x, u, vp, tp, dx, aux)
+def write_log(log, row, t, x, u, aux):
+    """One log row at time t: state, inputs and the right-hand side's outputs ``aux``
+    evaluated at that state."""
     log[row, L_T] = t
     for i in range(N_STATE):
         log[row, L_STATE + i] = x[i]
@@ -154,31 +177,34 @@ def write_log(log, row, t, x, u, vp, tp, dx, aux):
 
 
 @njit
-def plant_period(k, t, x, u, vp, tp, ts, h_max, log_every, lim, vx_target, log, rows, work, dx, aux, status):
-    """Everything after the controller in one sample: log the row if due, integrate the
-    period, check stability. ``status`` = [cause, t_loss, RK4 steps]. Returns the rows
-    written so far. Shared by the compiled loop and the Python-controller loop."""
-    if k % log_every == 0:
-        write_log(log, rows, t, x, u, vp, tp, dx, aux)
-        rows += 1
-    n = advance(x, u, vp, tp, ts, h_max, work, aux)
+def plant_period(k, t, x, u, vp, tp, ts, h_max, order, log_every, lim, vx_target, log, rows, work, dx, aux, status):
+    """Everything after the controller in one sample: integrate the period (logging its
+    start if due), check stability. ``status`` = [cause, t_loss, RK steps]. Returns the
+    rows written so far. Shared by the compiled loop and the Python-controller loop."""
+    row = -1
+    if k % log_every == 0 and rows < log.shape[0]:
+        row = rows
+    n = advance(x, u, vp, tp, ts, h_max, order, work, aux, log, row, t)
     if n < 0:
         status[0] = CAUSE_STIFF
         status[1] = t
         return rows
+    if row >= 0:
+        rows += 1
     status[2] += n
     cause = check_stability(x, aux, vx_target, lim)
     if cause != STABLE:
         status[0] = cause
         status[1] = t + ts
         if rows < log.shape[0] and math.isfinite(x[S_VX]):
-            write_log(log, rows, t + ts, x, u, vp, tp, dx, aux)
+            vehicle_rhs(x, u, vp, tp, dx, aux)
+            write_log(log, rows, t + ts, x, u, aux)
             rows += 1
     return rows
 
 
 @njit
-def closed_loop(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, n_ctrl, log_every, lim, log, status):
+def closed_loop(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, order, n_ctrl, log_every, lim, log, status):
     """Run ``n_ctrl`` control periods of the built-in controller ``kind`` against the
     plant, entirely compiled. Fills ``log`` every ``log_every`` periods and ``status``
     (cause, time of loss of stability or -1, RK4 steps); returns the rows written."""
@@ -200,7 +226,7 @@ def closed_loop(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, n_ctrl, log_e
         u[U_DELTA] = delta
         u[U_T3] = out[1]
         u[U_T4] = out[0]
-        rows = plant_period(k, t, x, u, vp, tp, ts, h_max, log_every, lim, vx_target, log, rows,
+        rows = plant_period(k, t, x, u, vp, tp, ts, h_max, order, log_every, lim, vx_target, log, rows,
                             work, dx, aux, status)
         if status[0] != STABLE:
             break

@@ -77,11 +77,14 @@ class Simulation:
     compiled : bool or None
         Force the compiled (True) or Python (False) loop for a built-in controller;
         None picks the compiled loop for built-ins.
+    method : {'rk4', 'rk2'}
+        Explicit Runge-Kutta of order 4 (classical) or 2 (Heun).
     """
 
     def __init__(self, vehicle, controller, scenario, *, sample_time_s: float | None = None,
                  max_step_s: float | None = None, log_every: int = 1,
-                 limits: StabilityLimits | None = None, compiled: bool | None = None):
+                 limits: StabilityLimits | None = None, compiled: bool | None = None,
+                 method: str = "rk2"):
         self.vehicle: Vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
         self.controller = make_controller(controller) if isinstance(controller, str) else controller
         self.scenario: Scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
@@ -92,6 +95,10 @@ class Simulation:
         if int(log_every) < 1:
             raise ValueError("log_every must be >= 1")
         self.log_every = int(log_every)
+        if method not in ("rk4", "rk2"):
+            raise ValueError(f"method must be 'rk4' or 'rk2', got {method!r}")
+        self.method = method
+        self.order = 4 if method == "rk4" else 2
         self.limits = limits or StabilityLimits()
         self.tyre = self.vehicle.magic_formula()
         self.vp = V.pack_vehicle(self.vehicle, self.tyre)
@@ -124,7 +131,7 @@ class Simulation:
         if self.compiled:
             c = self.controller
             rows = SK.closed_loop(x, self.vp, self.tp, c.kind, c.cp, c.cs, sp, vx_target, self.ts,
-                                  self.h_max, n_ctrl, self.log_every, lim, log, status)
+                                  self.h_max, self.order, n_ctrl, self.log_every, lim, log, status)
         else:
             rows = self._python_loop(x, sp, vx_target, n_ctrl, lim, log, status)
         cause, t_loss, steps = int(status[0]), float(status[1]), int(status[2])
@@ -133,7 +140,8 @@ class Simulation:
             t_loss_s=None if cause == SK.STABLE else float(t_loss), controller=self.controller_name,
             scenario=self.scenario, vehicle_name=self.vehicle.name, rk4_steps=int(steps),
             wall_time_s=time.perf_counter() - t0,
-            meta={"sample_time_s": self.ts, "max_step_s": self.h_max, "compiled": self.compiled})
+            meta={"sample_time_s": self.ts, "max_step_s": self.h_max, "compiled": self.compiled,
+                  "method": self.method})
 
     def _python_loop(self, x, sp, vx_target, n_ctrl, lim, log, status):
         """The loop of ``kernels.closed_loop`` with the controller called from Python;
@@ -157,8 +165,8 @@ class Simulation:
                 raise ValueError(f"controller {self.controller_name} returned a non-finite torque "
                                  f"at t = {t:.3f} s: ({t_l}, {t_r})")
             u[V.U_DELTA], u[V.U_T3], u[V.U_T4] = delta, t_r, t_l
-            rows = SK.plant_period(k, t, x, u, self.vp, self.tp, self.ts, self.h_max, self.log_every,
-                                   lim, vx_target, log, rows, work, dx, aux, status)
+            rows = SK.plant_period(k, t, x, u, self.vp, self.tp, self.ts, self.h_max, self.order,
+                                   self.log_every, lim, vx_target, log, rows, work, dx, aux, status)
             if status[0] != SK.STABLE:
                 break
         return rows

@@ -22,8 +22,8 @@ chassis:
 suspension:
   roll_stiffness_Nm_per_rad: 51500.0   # Table 1 (total k)
   roll_damping_Nms_per_rad: 6669.0     # Table 1 (total c)
-  roll_stiffness_front_fraction: 0.55  # not given: slightly front-biased, the usual FSAE set-up for a stable, mildly understeering car; REPORT.md's sensitivity table varies it
-  roll_damping_front_fraction: 0.55    # not given: equal to the stiffness split, so transient and steady load transfer share one front/rear ratio
+  roll_stiffness_front_fraction: 0.70  # not given: front-biased, as rear-drive race cars run it so the inner driven wheel keeps its load (and traction) in a corner; at 0.55 or less the inner rear wheel of this 318 kg car nearly lifts at 1.5 g. REPORT.md's sensitivity table varies it
+  roll_damping_front_fraction: 0.70    # not given: equal to the stiffness split, so transient and steady load transfer share one front/rear ratio
   roll_centre_height_front_m: 0.03     # not given: typical FSAE front roll centre (ROLL_MODEL.md: 0.03-0.05 m). The paper's remark "roll centres at wheel-centre height" would leave a 6 cm roll lever and 0.2 deg/g of roll, far below the 0.5-1.5 deg/g of real FSAE cars and at odds with the paper's stress on roll
   roll_centre_height_rear_m: 0.05      # not given: typical FSAE rear roll centre, a little above the front
   roll_steer_front_rad_per_rad: 0.0    # not given: FSAE suspensions are laid out for near-zero bump/roll steer; exposed for study (ROLL_MODEL.md case C uses -0.05/+0.03)
@@ -50,7 +50,7 @@ powertrain:
 
 tyre:
   file: FSAE_Defaults_PKX2_0.tir  # not given (the paper's TTC fit is not public): MFeval's FSAE_Defaults.tir with PKX2 = 0, because with -80 the slip stiffness turns negative above 1625 N, which a loaded rear wheel reaches
-  road_friction_scale: 0.6        # not given: the file's rig friction (mu_y 3.0, mu_x 2.5) overstates track grip; 0.6 gives mu_y ~1.8, the top of what an FSAE slick reaches on dry asphalt. REPORT.md's sensitivity table varies it
+  road_friction_scale: 1.0        # not given: the paper's tyre is a Tire Test Consortium rig fit, used as fitted; this file's rig grip (mu_y 3.0, mu_x 2.5 at 1000 N) is the same kind of level, so the paper's 1.5 g tests stay below the limit as its results imply. Dry asphalt is nearer 0.5-0.6; REPORT.md's sensitivity table shows what holds there
   pressure_Pa: null               # the file's INFLPRES (85 kPa, its nominal)
 
 controllers:
@@ -64,9 +64,9 @@ controllers:
     ki_Nm_per_rad: 600.0   # not given: integral time 0.1 s, fast against the 5 s test
     speed_source: demanded  # which speed feeds vr in E1: the driver's demand (the wheel loops then also hold speed); 'measured' uses the rear-axle centre speed
   side_slip:
-    kp: 1.0                 # not given: times the scheduled gain Z0 R / Z2, halves the static side slip by itself
-    ki_per_s: 10.0          # not given: design time constant 0.1 s; ROLL_MODEL.md section 6 shows the literal 1-ms reading of the paper's gain is unstable, 0.1 s gives damping ~0.46
-    kd_s: 0.0               # not given: the D-term is kept available (the paper's PID) but off: with proportional action the loop is already damped
+    kp: 0.3                 # not given: times the scheduled gain Z0 R / Z2; cuts the static side slip by a quarter before the integral acts, without asking the inner wheel for a torque step it cannot carry
+    ki_per_s: 3.0           # not given: design time constant 1/3 s. ROLL_MODEL.md section 6 shows the literal 1-ms reading of the paper's gain is unstable; 0.1 s (linear damping ~0.46) asks the lightly loaded inner rear wheel for more braking than it can carry in the first 0.1 s after a 0.12 rad step (it locks), 1/3 s keeps its peak slip within ~6 %
+    kd_s: 0.01              # not given: the paper's PID; 10 ms of derivative action (through the 10 ms filter) trims the first side-slip overshoot after a step
     feedforward: false      # the paper's controller is feedback only; set true to add dT* (E24)
     handover_speed_mps: 5.0  # not given: below ~5 m/s Z2 -> 0 and dT* explodes (ROLL_MODEL.md), so hand over to an open differential
     handover_width_mps: 2.0  # not given: fade linearly over 5-7 m/s, no torque step at the switch

@@ -1,0 +1,54 @@
+"""Cross-check: the nonlinear model's steady state against the linearised model (E17,
+E31) at 15 m/s and a 0.005 rad step, where the tyres are still linear.
+
+What makes them comparable: the speed unit holds vx at 15 m/s (the linear model's
+constant vx); the step is small (|alpha| < 0.3 deg, the linear range of the tyre); the
+linear cornering and camber stiffnesses are the tyre's at the static loads. What still
+differs in the full model: the rear drive torque that balances rolling resistance puts
+a little longitudinal slip on the rear tyres (combined slip lowers their side force), and
+the fronts' rolling-resistance force has a lateral component when steered. Removing the
+rolling resistance (and using one steer angle for both fronts) closes the gap to <0.5 %.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from evdiff.models.linear import LinearModel
+from evdiff.scenarios import step
+from evdiff.simulation import simulate
+
+DELTA = 0.005
+
+
+def _gains(vehicle):
+    sol = simulate(vehicle, "equal-torque", step(DELTA, speed_mps=15.0, duration_s=8.0))
+    f = sol.final()
+    assert abs(f["vx"] - 15.0) < 1e-3
+    return f["beta"] / DELTA, f["yaw_rate"] / DELTA
+
+
+def test_full_model_within_3_percent_of_linear(fsae):
+    lin = LinearModel.from_vehicle(fsae, 15.0)
+    beta, r = _gains(fsae)
+    assert beta == pytest.approx(lin.beta_per_delta, rel=0.03)
+    assert r == pytest.approx(lin.yaw_rate_per_delta, rel=0.03)
+
+
+def test_without_rolling_resistance_within_half_a_percent(fsae):
+    v = fsae.replace(**{"wheels.rolling_resistance_arm_m": 0.0, "steering.mode": "single"})
+    lin = LinearModel.from_vehicle(v, 15.0)
+    beta, r = _gains(v)
+    assert beta == pytest.approx(lin.beta_per_delta, rel=0.005)
+    assert r == pytest.approx(lin.yaw_rate_per_delta, rel=0.005)
+
+
+def test_camber_thrust_shows_in_both_models(fsae):
+    """Turning camber-per-roll up changes the nonlinear and linear side slip the same way."""
+    v2 = fsae.replace(**{"wheels.rolling_resistance_arm_m": 0.0, "steering.mode": "single",
+                         "suspension.camber_per_roll_rear_rad_per_rad": 1.5})
+    v1 = fsae.replace(**{"wheels.rolling_resistance_arm_m": 0.0, "steering.mode": "single"})
+    d_lin = LinearModel.from_vehicle(v2, 15.0).beta_per_delta - LinearModel.from_vehicle(v1, 15.0).beta_per_delta
+    d_nl = _gains(v2)[0] - _gains(v1)[0]
+    assert abs(d_lin) > 1e-3
+    assert d_nl == pytest.approx(d_lin, rel=0.05)
