@@ -70,9 +70,9 @@ def _free_rolling(vehicle, arm):
     x = V.straight_running_state(v, 15.0)
     u = np.zeros(V.N_INPUT)
     aux, work = np.zeros(V.N_AUX), np.zeros((5, V.N_STATE))
+    V.set_inputs(u, vp, 0.0, 0.0, 0.0)
     for _ in range(3000):
         x[V.S_VX] = 15.0  # constant speed
-        u[V.U_T3] = u[V.U_T4] = 0.0
         SK.rk_step(x, u, vp, tp, 1e-3, 2, work, aux, False)
     dx = np.zeros(V.N_STATE)
     V.vehicle_rhs(x, u, vp, tp, dx, aux)

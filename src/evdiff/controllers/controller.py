@@ -55,6 +55,7 @@ class BuiltinController:
     def __init__(self, **overrides):
         self.overrides = overrides
         self.cp: np.ndarray | None = None
+        self._packed_for = None
         self.cs = np.zeros(K.N_CSTATE)
         self._out = np.zeros(2)
 
@@ -121,7 +122,10 @@ class BuiltinController:
 
     # -- the controller interface ---------------------------------------------------
     def reset(self, *, vehicle, sample_time_s: float | None = None, trim_torque_Nm: float = 0.0) -> None:
-        self.cp = self.packed(vehicle, sample_time_s)
+        key = (vehicle, sample_time_s)
+        if self.cp is None or self._packed_for != key:  # the gain schedule costs ~10 ms: once
+            self.cp = self.packed(vehicle, sample_time_s)
+            self._packed_for = key
         K.controller_reset(self.kind, self.cp, self.cs, trim_torque_Nm)
 
     def step(self, measurement: Measurement) -> tuple[float, float]:

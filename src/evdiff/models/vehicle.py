@@ -13,7 +13,9 @@ States (``x``, length :data:`N_STATE`)::
     T3, T4               motor torques at the rear wheels (N m; states only with a motor lag)
     ax_lag, ay_lag       accelerations entering the load transfer E10 (m/s^2, lagged)
 
-Inputs (``u``): front steer delta (rad), commanded torque of wheel 3 (RR) and 4 (RL), N m.
+Inputs (``u``): front steer delta (rad), commanded torque of wheel 3 (RR) and 4 (RL), N m,
+and, derived from delta by :func:`set_inputs` once per sample (the steer is held over a
+control period), the two front-wheel angles and their cosines and sines.
 
 The normal loads E10 need ax and ay, which depend on the tyre forces, which depend on the
 loads. Rather than iterate, ax and ay enter E10 through a first-order lag with the
@@ -46,7 +48,8 @@ STATE_NAMES = (
 
 # --- inputs -------------------------------------------------------------------------
 U_DELTA, U_T3, U_T4 = 0, 1, 2
-N_INPUT = 3
+U_D1, U_D2, U_C1, U_S1, U_C2, U_S2 = 3, 4, 5, 6, 7, 8  # derived by set_inputs
+N_INPUT = 9
 
 # --- auxiliary outputs written by the right-hand side (per wheel: index + i) ----------
 A_FX, A_FY, A_FZ, A_KAPPA, A_ALPHA, A_GAMMA, A_DELTA = 0, 4, 8, 12, 16, 20, 24
@@ -124,6 +127,22 @@ def front_steer(vp, delta):
 
 
 @njit
+def set_inputs(u, vp, delta, torque_rr, torque_rl):
+    """Fill the input vector: steer, commanded rear torques, and the front-wheel angles
+    (Ackermann split) with their cosines and sines, which the right-hand side reuses."""
+    u[U_DELTA] = delta
+    u[U_T3] = torque_rr
+    u[U_T4] = torque_rl
+    d1, d2 = front_steer(vp, delta)
+    u[U_D1] = d1
+    u[U_D2] = d2
+    u[U_C1] = math.cos(d1)
+    u[U_S1] = math.sin(d1)
+    u[U_C2] = math.cos(d2)
+    u[U_S2] = math.sin(d2)
+
+
+@njit
 def vehicle_rhs(x, u, vp, tp, dx, aux):
     """Time derivative ``dx`` of the state ``x`` under inputs ``u``; fills ``aux`` with
     the tyre forces, loads, slips and accelerations (for logging). Returns nothing."""
@@ -148,9 +167,8 @@ def vehicle_rhs(x, u, vp, tp, dx, aux):
     aux[A_FZ + 3] = max(nr - dnr, 0.0)
 
     # --- steer per wheel, roll steer included (E9's -Cdelta phi enters as extra steer) ---
-    d1, d2 = front_steer(vp, u[U_DELTA])
-    aux[A_DELTA + 0] = d1 + vp[V_CDF] * phi
-    aux[A_DELTA + 1] = d2 + vp[V_CDF] * phi
+    aux[A_DELTA + 0] = u[U_D1] + vp[V_CDF] * phi
+    aux[A_DELTA + 1] = u[U_D2] + vp[V_CDF] * phi
     aux[A_DELTA + 2] = vp[V_CDR] * phi
     aux[A_DELTA + 3] = vp[V_CDR] * phi
 
@@ -191,6 +209,10 @@ def vehicle_rhs(x, u, vp, tp, dx, aux):
         di = aux[A_DELTA + i]
         if di == 0.0:  # unsteered wheel: skip two transcendentals, same numbers
             cd, sd = 1.0, 0.0
+        elif i == 0 and vp[V_CDF] == 0.0:  # front wheels without roll steer: held input
+            cd, sd = u[U_C1], u[U_S1]
+        elif i == 1 and vp[V_CDF] == 0.0:
+            cd, sd = u[U_C2], u[U_S2]
         else:
             cd, sd = math.cos(di), math.sin(di)
         # wheel-centre velocity in the wheel frame (E8 and its lateral companion)

@@ -10,6 +10,7 @@ Wheel numbering follows the paper: 1 front-left, 2 front-right, 3 rear-right, 4 
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Literal
 
@@ -172,10 +173,8 @@ class Vehicle(_Section):
 
     def magic_formula(self):
         """The tyre model with the road friction scaling applied (LMUX = LMUY)."""
-        from evdiff.tyre import MagicFormula
-
-        s = self.tyre.road_friction_scale
-        return MagicFormula.from_tir(self.tyre_path(), LMUX=s, LMUY=s)
+        path = self.tyre_path()
+        return _tyre(str(path), path.stat().st_mtime_ns, self.tyre.road_friction_scale)
 
     def replace(self, **changes) -> "Vehicle":
         """A copy with dotted-path changes, validated: ``v.replace(**{"chassis.mass_kg": 300})``."""
@@ -183,6 +182,14 @@ class Vehicle(_Section):
         for dotted, value in changes.items():
             _set_dotted(data, dotted, value)
         return validate_vehicle(data, origin=f"{self.name} (modified)")
+
+
+@functools.lru_cache(maxsize=64)
+def _tyre(path: str, mtime_ns: int, friction_scale: float):
+    """Read a .tir once per (file version, scaling): vehicles of a sweep share it."""
+    from evdiff.tyre import MagicFormula
+
+    return MagicFormula.from_tir(path, LMUX=friction_scale, LMUY=friction_scale)
 
 
 def _set_dotted(data: dict, dotted: str, value) -> None:

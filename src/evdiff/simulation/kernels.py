@@ -33,7 +33,7 @@ from evdiff.controllers.kernels import (
 )
 from evdiff.models.vehicle import (
     A_AX, A_AY, A_KAPPA, A_TQ3, A_TQ4, N_AUX, N_INPUT, N_STATE, S_P, S_PHI, S_R, S_T3,
-    S_T4, S_VX, S_VY, S_W1, U_DELTA, U_T3, U_T4, V_TAUM, spin_mode_rate, vehicle_rhs,
+    S_T4, S_VX, S_VY, S_W1, V_TAUM, set_inputs, spin_mode_rate, vehicle_rhs,
 )
 from evdiff.scenarios.kernels import steer_angle
 
@@ -216,16 +216,14 @@ def closed_loop(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, order, n_ctrl
     out = np.zeros(2)
     rows = 0
     status[0], status[1], status[2] = STABLE, -1.0, 0.0
-    u[U_DELTA] = steer_angle(sp, 0.0)
+    set_inputs(u, vp, steer_angle(sp, 0.0), 0.0, 0.0)
     vehicle_rhs(x, u, vp, tp, dx, aux)  # loads and accelerations at the start
     for k in range(n_ctrl):
         t = k * ts
         delta = steer_angle(sp, t)
         measure(x, t, delta, vx_target, aux, meas)
         controller_step(kind, cp, cs, meas, out)
-        u[U_DELTA] = delta
-        u[U_T3] = out[1]
-        u[U_T4] = out[0]
+        set_inputs(u, vp, delta, out[1], out[0])
         rows = plant_period(k, t, x, u, vp, tp, ts, h_max, order, log_every, lim, vx_target, log, rows,
                             work, dx, aux, status)
         if status[0] != STABLE:

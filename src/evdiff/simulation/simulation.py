@@ -136,7 +136,7 @@ class Simulation:
             rows = self._python_loop(x, sp, vx_target, n_ctrl, lim, log, status)
         cause, t_loss, steps = int(status[0]), float(status[1]), int(status[2])
         return Solution(
-            log=log[:rows].copy(), wheelbase_m=self.vehicle.wheelbase_m, cause=SK.CAUSE_NAMES[cause],
+            log=log[:rows], wheelbase_m=self.vehicle.wheelbase_m, cause=SK.CAUSE_NAMES[cause],
             t_loss_s=None if cause == SK.STABLE else float(t_loss), controller=self.controller_name,
             scenario=self.scenario, vehicle_name=self.vehicle.name, rk4_steps=int(steps),
             wall_time_s=time.perf_counter() - t0,
@@ -154,7 +154,7 @@ class Simulation:
         meas = Measurement(meas_arr)
         rows = 0
         status[:] = (SK.STABLE, -1.0, 0.0)
-        u[V.U_DELTA] = steer_angle(sp, 0.0)
+        V.set_inputs(u, self.vp, steer_angle(sp, 0.0), 0.0, 0.0)
         V.vehicle_rhs(x, u, self.vp, self.tp, dx, aux)
         for k in range(n_ctrl):
             t = k * self.ts
@@ -164,7 +164,7 @@ class Simulation:
             if not (math.isfinite(t_l) and math.isfinite(t_r)):
                 raise ValueError(f"controller {self.controller_name} returned a non-finite torque "
                                  f"at t = {t:.3f} s: ({t_l}, {t_r})")
-            u[V.U_DELTA], u[V.U_T3], u[V.U_T4] = delta, t_r, t_l
+            V.set_inputs(u, self.vp, delta, t_r, t_l)
             rows = SK.plant_period(k, t, x, u, self.vp, self.tp, self.ts, self.h_max, self.order,
                                    self.log_every, lim, vx_target, log, rows, work, dx, aux, status)
             if status[0] != SK.STABLE:

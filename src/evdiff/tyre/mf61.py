@@ -305,16 +305,23 @@ def _kya(p, fz, fz0p, dpi, gamma):
     """Cornering stiffness Kya (4.E25); ISO sign (negative for PKY1 < 0)."""
     den = (p[I_PKY2] + p[I_PKY5] * gamma * gamma) * (1.0 + p[I_PPY2] * dpi)
     num = fz / fz0p
-    if den != 0.0:
-        load = math.atan(num / den)
-    else:  # atan(+-inf); fz >= 0 here
-        load = 0.5 * math.pi if num > 0.0 else 0.0
+    pky4 = p[I_PKY4]
+    if den != 0.0 and pky4 == 2.0:
+        # the usual PKY4 = 2: sin(2 atan(y)) = 2 y / (1 + y^2), two transcendentals saved
+        y = num / den
+        shape = 2.0 * y / (1.0 + y * y)
+    else:
+        if den != 0.0:
+            load = math.atan(num / den)
+        else:  # atan(+-inf); fz >= 0 here
+            load = 0.5 * math.pi if num > 0.0 else 0.0
+        shape = math.sin(pky4 * load)
     return (
         p[I_PKY1]
         * fz0p
         * (1.0 + p[I_PPY1] * dpi)
         * (1.0 - p[I_PKY3] * abs(gamma))
-        * math.sin(p[I_PKY4] * load)
+        * shape
         * p[I_LKY]
     )
 
