@@ -1,0 +1,124 @@
+"""The three electronic differentials and the speed unit in closed loop (issue: the
+paper's methods), on the shipped fsae-ev."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from evdiff.controllers import Ackermann, EqualTorque, Measurement, SideSlipPID, make_controller
+from evdiff.controllers import kernels as K
+from evdiff.scenarios import step
+from evdiff.simulation import Simulation
+
+
+class _Fixed:
+    """A user controller: fixed torques (used to probe the plant)."""
+
+    name = "fixed"
+
+    def __init__(self, t_l, t_r, start=0.5):
+        self.t_l, self.t_r, self.start = t_l, t_r, start
+
+    def reset(self, *, vehicle, sample_time_s, trim_torque_Nm):
+        self.trim = trim_torque_Nm
+
+    def step(self, m: Measurement):
+        if m.t_s < self.start:
+            return self.trim, self.trim
+        return self.t_l, self.t_r
+
+
+def test_more_torque_on_the_right_rear_yaws_left(fsae):
+    sol = Simulation(fsae, _Fixed(0.0, 150.0), step(0.0, duration_s=2.0)).solve()
+    assert sol.stable
+    assert sol["yaw_rate_radps"][-1] > 0.05  # left
+    assert sol["yaw_acceleration_radps2"][np.searchsorted(sol.t, 0.6)] > 0
+    mirrored = Simulation(fsae, _Fixed(150.0, 0.0), step(0.0, duration_s=2.0)).solve()
+    np.testing.assert_allclose(mirrored["yaw_rate_radps"], -sol["yaw_rate_radps"], atol=1e-10)
+
+
+def test_equal_torque_never_differs_left_to_right(run):
+    for sc in ("step-0.1", "sine-0.13"):
+        sol = run("equal-torque", sc)
+        assert np.array_equal(sol["torque_rl_Nm"], sol["torque_rr_Nm"])
+        assert np.array_equal(sol["torque_cmd_rl_Nm"], sol["torque_cmd_rr_Nm"])
+        assert np.max(np.abs(sol["slip_ratio_rl"] - sol["slip_ratio_rr"])) > 1e-3  # the wheels do differ
+
+
+def test_side_slip_pid_holds_zero_side_slip_in_the_steady_0_1_step(run):
+    sol = run("side-slip-pid", "step-0.1")
+    assert sol.stable
+    steady = sol.t >= 4.0  # the step comes at 1 s; the PID has settled 3 s later
+    assert np.max(np.abs(sol["side_slip_rad"][steady])) < 1e-3
+    # and it gets there by braking the inner (left) wheel relative to the outer one
+    assert np.mean(sol["torque_rr_Nm"][steady] - sol["torque_rl_Nm"][steady]) > 20.0
+    # without it, the same car holds a clearly non-zero side slip
+    passive = run("equal-torque", "step-0.1")
+    assert np.max(np.abs(passive["side_slip_rad"][steady])) > 3e-3
+
+
+def test_speed_unit_holds_15_mps_in_the_steady_step(run):
+    for c in ("equal-torque", "side-slip-pid"):
+        sol = run(c, "step-0.1")
+        steady = sol.t >= 4.0
+        assert np.max(np.abs(sol["vx_mps"][steady] - 15.0)) < 0.2, c
+
+
+def test_ackermann_loops_track_their_targets_in_a_gentle_turn(fsae):
+    delta = 0.02
+    for source in ("demanded", "measured"):
+        sol = Simulation(fsae, Ackermann(speed_source=source), step(delta, duration_s=4.0)).solve()
+        assert sol.stable
+        steady = sol.t >= 3.0
+        l, dr, r = fsae.wheelbase_m, fsae.chassis.track_rear_m, fsae.wheels.radius_m
+        k = dr * np.tan(delta) / (2 * l)
+        if source == "demanded":
+            vr = 15.0
+        else:
+            vr = 0.5 * r * (sol["wheel_speed_rl_radps"] + sol["wheel_speed_rr_radps"])
+        w_l = vr / r * (1 - k)
+        w_r = vr / r * (1 + k)
+        err_l = np.abs(sol["wheel_speed_rl_radps"] - w_l)[steady]
+        err_r = np.abs(sol["wheel_speed_rr_radps"] - w_r)[steady]
+        spread = 2 * k * 15.0 / r  # the left/right difference they must create (~0.5 rad/s)
+        assert np.max(err_l) < 0.05 * spread and np.max(err_r) < 0.05 * spread, source
+        # the target difference is really produced: the outer (right) wheel turns faster
+        diff = (sol["wheel_speed_rr_radps"] - sol["wheel_speed_rl_radps"])[steady]
+        assert np.mean(diff) == pytest.approx(spread, rel=0.05)
+
+
+def test_side_slip_gain_sign_comes_from_the_model(fsae):
+    c = SideSlipPID()
+    cp = c.packed(fsae)
+    n = int(cp[K.C_NSCHED])
+    gains = cp[K.C_SCHED + n:K.C_SCHED + 2 * n]
+    speeds = cp[K.C_SCHED:K.C_SCHED + n]
+    assert np.all(gains[speeds >= 5.0] < 0)  # Z0 < 0 < Z2: more right torque lowers beta
+
+
+def test_side_slip_pid_hands_over_to_open_differential_at_low_speed(fsae):
+    c = SideSlipPID()
+    c.reset(vehicle=fsae, sample_time_s=1e-3, trim_torque_Nm=5.0)
+    m = np.zeros(K.N_MEAS)
+    m[K.M_VX] = m[K.M_VX_TARGET] = 3.0
+    m[K.M_W3] = m[K.M_W4] = 3.0 / fsae.wheels.radius_m
+    m[K.M_BETA] = 0.05
+    t_l, t_r = c.step(Measurement(m))
+    assert t_l == t_r  # below handover_speed_mps = 5: open differential
+    m[K.M_VX] = m[K.M_VX_TARGET] = 15.0
+    m[K.M_W3] = m[K.M_W4] = 15.0 / fsae.wheels.radius_m
+    t_l, t_r = c.step(Measurement(m))
+    assert t_r > t_l  # beta > 0 at speed: more right-rear torque lowers it (ROLL_MODEL 4)
+
+
+def test_gains_come_from_the_vehicle_file_and_can_be_overridden(fsae):
+    c = SideSlipPID(kp=0.7)
+    s = c.settings(fsae)
+    assert s["side_slip.kp"] == 0.7
+    assert s["side_slip.ki_per_s"] == fsae.controllers.side_slip.ki_per_s
+    with pytest.raises(ValueError, match="unknown setting"):
+        SideSlipPID(nope=1).settings(fsae)
+    with pytest.raises(ValueError, match="unknown controller"):
+        make_controller("limited-slip")
+    assert isinstance(make_controller("equal-torque"), EqualTorque)
