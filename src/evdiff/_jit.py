@@ -4,17 +4,53 @@ Every kernel in evdiff is plain scalar Python over float64 arrays, decorated wit
 :func:`njit`. With numba it is compiled (and cached on disk, so a second process does not
 compile again); with ``NUMBA_DISABLE_JIT=1`` numba hands back the Python function itself,
 so the very same source runs as Python for debugging and coverage.
+
+Cache location. numba checks a cached kernel only against its *own* file's time stamp, so a
+kernel that calls one in another file (the vehicle model calls the tyre) would keep stale
+machine code after the callee changed. evdiff therefore keeps its cache in a folder named
+after a fingerprint of its compiled sources (the kernel folders) and the numba version:
+any change to them starts a fresh cache. The folder is ``$NUMBA_CACHE_DIR/evdiff-<fingerprint>`` if that
+variable is set, else ``~/.cache/evdiff/numba/<fingerprint>``.
 """
 
 from __future__ import annotations
 
-import numba
+import hashlib
+import os
+from pathlib import Path
 
-# cache=True writes the compiled machine code next to the source (or to NUMBA_CACHE_DIR),
-# which is what makes the second process start fast. fastmath stays off: the physics must
-# give the same numbers as its Python execution. error_model="numpy" drops the per-division
-# zero checks of Python semantics (the kernels guard their own divisions), which is worth
-# ~15 % in the tyre kernel.
+import numba
+from numba.core import config as _numba_config
+
+
+# the folders whose sources are compiled (kernels, and the constants they read)
+_KERNEL_FOLDERS = ("tyre", "models", "controllers", "scenarios", "simulation")
+
+
+def _fingerprint() -> str:
+    h = hashlib.sha1(numba.__version__.encode())
+    root = Path(__file__).parent
+    files = [Path(__file__)] + [p for d in _KERNEL_FOLDERS for p in (root / d).rglob("*.py")]
+    for p in sorted(files):
+        h.update(p.relative_to(root).as_posix().encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _cache_dir() -> str:
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        return str(Path(user) / f"evdiff-{_fingerprint()}")
+    base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    return str(base / "evdiff" / "numba" / _fingerprint())
+
+
+_numba_config.CACHE_DIR = _cache_dir()
+
+# cache=True writes the compiled machine code to the folder above, which is what makes the
+# second process start fast. fastmath stays off: the physics must give the same numbers as
+# its Python execution. error_model="numpy" drops the per-division zero checks of Python
+# semantics (the kernels guard their own divisions), which is worth ~15 % in the tyre kernel.
 _OPTIONS = {"cache": True, "fastmath": False, "nogil": True, "error_model": "numpy"}
 
 
