@@ -122,3 +122,22 @@ def test_gains_come_from_the_vehicle_file_and_can_be_overridden(fsae):
     with pytest.raises(ValueError, match="unknown controller"):
         make_controller("limited-slip")
     assert isinstance(make_controller("equal-torque"), EqualTorque)
+
+
+def test_optional_motor_lag_is_first_order(fsae):
+    tau = 0.05
+    v = fsae.replace(**{"powertrain.time_constant_s": tau})
+    sol = Simulation(v, _Fixed(100.0, 100.0, start=0.5), step(0.0, duration_s=1.0)).solve()
+    t, tq = sol.t, sol["torque_rr_Nm"]
+    trim = tq[0]
+    i = np.searchsorted(t, 0.5 + tau)
+    expected = trim + (100.0 - trim) * (1 - np.exp(-(t[i] - 0.5) / tau))
+    assert tq[i] == pytest.approx(expected, rel=2e-3)
+    assert sol["torque_cmd_rr_Nm"][i] == 100.0
+
+
+def test_without_regeneration_the_motors_never_brake(fsae):
+    v = fsae.replace(**{"powertrain.regenerative": False})
+    sol = Simulation(v, _Fixed(-80.0, 50.0), step(0.0, duration_s=1.0)).solve()
+    assert np.min(sol["torque_rl_Nm"]) >= 0.0
+    assert np.min(sol["power_rl_W"]) >= 0.0
