@@ -231,7 +231,7 @@ def _format_errors(err: ValidationError, origin: str, root: yaml.Node | None) ->
         elif kind == "missing":
             what = "missing value"
         else:
-            what = e["msg"]
+            what = e["msg"].removeprefix("Value error, ")
             if "input" in e and not isinstance(e["input"], dict):
                 what += f" (got {e['input']!r})"
         line = _line_of(root, loc)

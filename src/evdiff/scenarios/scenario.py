@@ -137,7 +137,8 @@ def scenario_from_dict(data, origin: str = "<scenario>") -> Scenario:
         msgs = []
         for e in err.errors():
             field = ".".join(str(x) for x in e["loc"]) or "(top level)"
-            what = {"extra_forbidden": "unknown key", "missing": "missing value"}.get(e["type"], e["msg"])
+            what = {"extra_forbidden": "unknown key", "missing": "missing value"}.get(
+                e["type"], e["msg"].removeprefix("Value error, "))
             msgs.append(f"{origin}: field '{field}': {what}")
         raise ScenarioError("; ".join(msgs)) from None
 
