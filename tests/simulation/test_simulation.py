@@ -43,6 +43,7 @@ def test_user_controller_runs_through_the_python_path(fsae):
     sol = Simulation(fsae, ctrl, step(0.05, duration_s=2.0)).solve()
     assert not sol.meta["compiled"] and sol.stable
     assert ctrl.calls == 2000  # once per 1-ms sample
+    assert sol.t[-1] == pytest.approx(2.0)  # the state reached at the end is logged
     assert sol.controller == "PlainPythonOpenDiff"
     assert np.array_equal(sol["torque_rl_Nm"], sol["torque_rr_Nm"])
     assert sol["yaw_rate_radps"][-1] > 0.3
@@ -131,3 +132,9 @@ def test_sine_scenario_follows_the_paper(fsae):
     t = np.array([1.0, 2.5, 4.0, 5.5])
     np.testing.assert_allclose(sc.steer(t), [0.0, 0.1, 0.0, -0.1], atol=1e-12)
     assert sc.window == (1.0, 7.0)
+
+
+def test_controller_sample_time_setting_is_honoured(fsae):
+    sol = Simulation(fsae, SideSlipPID(sample_time_s=2e-3), step(0.05, duration_s=0.5)).solve()
+    assert sol.meta["sample_time_s"] == 2e-3
+    assert np.allclose(np.diff(sol.t), 2e-3)

@@ -146,7 +146,7 @@ def scenario_from_dict(data, origin: str = "<scenario>") -> Scenario:
 def paper_scenarios(speed_mps: float = 15.0) -> list[Scenario]:
     """The paper's four tests at 15 m/s: steps of 0.1 and 0.12 rad, sines 0.1 and 0.13
     sin(pi t / 3)."""
-    return [load_scenario(n).model_copy(update={"speed_mps": speed_mps})
+    return [Scenario.model_validate({**load_scenario(n).model_dump(), "speed_mps": speed_mps})
             for n in ("step-0.1", "step-0.12", "sine-0.1", "sine-0.13")]
 
 

@@ -228,4 +228,16 @@ def closed_loop(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, order, n_ctrl
                             work, dx, aux, status)
         if status[0] != STABLE:
             break
+    if status[0] == STABLE:
+        rows = log_final(x, u, vp, tp, n_ctrl * ts, log, rows, dx, aux)
+    return rows
+
+
+@njit
+def log_final(x, u, vp, tp, t, log, rows, dx, aux):
+    """The state reached at the end of the last period, as the log's last row."""
+    if rows < log.shape[0]:
+        vehicle_rhs(x, u, vp, tp, dx, aux)
+        write_log(log, rows, t, x, u, aux)
+        rows += 1
     return rows

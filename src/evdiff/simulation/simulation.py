@@ -67,7 +67,8 @@ class Simulation:
     scenario : Scenario or str
         A :class:`~evdiff.scenarios.Scenario`, a built-in name ('step-0.1') or a YAML path.
     sample_time_s : float, optional
-        Controller sampling time ts; default: the vehicle file's ``controllers.sample_time_s``.
+        Controller sampling time ts; default: a built-in controller's ``sample_time_s``
+        setting, else the vehicle file's ``controllers.sample_time_s``.
     max_step_s : float, optional
         Largest RK4 step; default ``ts`` (one step per sample when the wheel modes allow).
     log_every : int
@@ -88,6 +89,8 @@ class Simulation:
         self.vehicle: Vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
         self.controller = make_controller(controller) if isinstance(controller, str) else controller
         self.scenario: Scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+        if sample_time_s is None and isinstance(self.controller, BuiltinController):
+            sample_time_s = self.controller.overrides.get("sample_time_s")
         self.ts = float(sample_time_s or self.vehicle.controllers.sample_time_s)
         self.h_max = float(max_step_s or self.ts)
         if self.ts <= 0 or self.h_max <= 0:
@@ -169,6 +172,8 @@ class Simulation:
                                    self.log_every, lim, vx_target, log, rows, work, dx, aux, status)
             if status[0] != SK.STABLE:
                 break
+        if status[0] == SK.STABLE:
+            rows = SK.log_final(x, u, self.vp, self.tp, n_ctrl * self.ts, log, rows, dx, aux)
         return rows
 
 
