@@ -1,0 +1,242 @@
+"""``evdiff run``: one method through one scenario on one vehicle; prints the E34-E36
+metrics and the final state (a table, or JSON with ``--json``) and writes the solution,
+the metrics and a figure with ``--out``."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from evdiff.cli import app
+from evdiff.cli._common import _clean, input_errors, print_json
+from evdiff.errors import EvdiffInputError, ScenarioError
+
+
+class RunOptionError(EvdiffInputError):
+    """An option of ``evdiff run`` is wrong (a controller name, a --set, a number)."""
+
+
+def _parse_value(text: str):
+    """A --set value: YAML scalar rules (0.5 -> float, true -> bool, measured -> str)."""
+    import yaml
+
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+    return text if value is None and text.strip() not in ("null", "~") else value
+
+
+def _parse_assignments(items: list[str] | None, option: str) -> dict:
+    out = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key or not value.strip():
+            raise RunOptionError(f"{option} '{item}': give KEY=VALUE, e.g. {option} "
+                                 + ("side_slip.kp=0.5" if option == "--set" else "chassis.mass_kg=300"))
+        out[key] = _parse_value(value.strip())
+    return out
+
+
+def _check_number(value: float | None, option: str, *, positive: bool = True) -> None:
+    if value is None:
+        return
+    if not math.isfinite(value) or (positive and value <= 0):
+        raise RunOptionError(f"{option}: must be a {'positive ' if positive else ''}finite number, got {value}")
+
+
+def build_scenario(scenario: str, amplitude: float | None, frequency: float | None, speed: float | None,
+                   duration: float | None):
+    """The scenario of the options: 'step'/'sine' with --amplitude, or a built-in name or a
+    YAML file with the given fields replaced. --duration is the total simulated time; the
+    metric window then runs from the onset to its end."""
+    from evdiff.scenarios import load_scenario, sine, step
+
+    for value, option in ((frequency, "--frequency"), (speed, "--speed"), (duration, "--duration")):
+        _check_number(value, option)
+    _check_number(amplitude, "--amplitude", positive=False)
+    if scenario in ("step", "sine"):
+        if amplitude is None:
+            raise RunOptionError(
+                f"--scenario {scenario} needs --amplitude (front-wheel steer, rad), e.g. --amplitude 0.1")
+        kw = {} if speed is None else {"speed_mps": speed}
+        try:
+            if scenario == "step":
+                if frequency is not None:
+                    raise RunOptionError("--frequency applies to --scenario sine only")
+                base = step(amplitude, **kw)
+            else:
+                base = sine(amplitude, **kw, **({} if frequency is None else {"frequency_Hz": frequency}))
+        except ValueError as exc:
+            if isinstance(exc, EvdiffInputError):
+                raise
+            raise ScenarioError(f"--scenario {scenario}: {_first_error(exc)}") from None
+    else:
+        base = load_scenario(scenario)
+        changes = {}
+        if amplitude is not None:
+            changes["amplitude_rad"] = amplitude
+        if frequency is not None:
+            if base.kind != "sine":
+                raise RunOptionError(f"--frequency applies to a sine scenario; '{scenario}' is a {base.kind}")
+            changes["frequency_Hz"] = frequency
+        if speed is not None:
+            changes["speed_mps"] = speed
+        if changes:
+            base = _revalidate(base, changes, scenario)
+    if duration is not None:
+        if duration <= base.onset_s:
+            raise RunOptionError(f"--duration {duration:g} s must be longer than the steer onset ({base.onset_s:g} s)")
+        base = _revalidate(base, {"duration_s": duration, "window_s": duration - base.onset_s}, scenario)
+    return base
+
+
+def _first_error(exc: Exception) -> str:
+    errors = getattr(exc, "errors", None)
+    if callable(errors):
+        try:
+            return "; ".join(f"{'.'.join(str(x) for x in e['loc']) or 'value'}: {e['msg']}" for e in errors())
+        except Exception:  # pragma: no cover - any pydantic shape
+            pass
+    return str(exc)
+
+
+def _revalidate(scenario, changes: dict, origin: str):
+    from evdiff.scenarios import scenario_from_dict
+
+    return scenario_from_dict({**scenario.model_dump(), **changes}, origin=origin)
+
+
+def build_controller(name: str, settings: dict, vehicle):
+    """A built-in controller with --set overrides, checked against ``vehicle`` now (so a
+    bad setting is reported as input, before the run)."""
+    from evdiff.controllers import make_controller
+
+    settings = {k.removeprefix("controllers."): v for k, v in settings.items()}
+    sample_time = settings.pop("sample_time_s", None)
+    try:
+        controller = make_controller(name, **settings)
+        resolved = controller.settings(vehicle)
+        defaults = make_controller(name).settings(vehicle)
+        for key, value in resolved.items():
+            if value is not defaults[key]:
+                _check_setting_type(key, value, defaults[key])
+        controller.packed(vehicle)
+    except EvdiffInputError:
+        raise
+    except (ValueError, TypeError) as exc:
+        raise RunOptionError(str(exc)) from None
+    if sample_time is not None:
+        if not isinstance(sample_time, (int, float)) or isinstance(sample_time, bool) or not sample_time > 0:
+            raise RunOptionError(f"--set sample_time_s: must be a positive number of seconds, got {sample_time!r}")
+        sample_time = float(sample_time)
+    return controller, sample_time
+
+
+def _check_setting_type(key: str, value, default) -> None:
+    if isinstance(default, bool):
+        ok, want = isinstance(value, bool), "true or false"
+    elif isinstance(default, (int, float)):
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        want = "a finite number"
+    else:
+        ok, want = isinstance(value, str), "text"
+    if not ok:
+        raise RunOptionError(f"--set {key}={value!r}: expected {want} (the vehicle file has {default!r})")
+
+
+def run_result(sol, scenario) -> dict:
+    """The JSON object of a run: metrics, final values, controller, scenario, vehicle."""
+    return _clean({
+        "metrics": sol.metrics(),
+        "final": sol.final(),
+        "controller": sol.controller,
+        "scenario": scenario.model_dump(),
+        "vehicle": sol.vehicle_name,
+    })
+
+
+def _print_table(result: dict) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    m, f = result["metrics"], result["final"]
+    sc = result["scenario"]
+    title = f"{result['controller']} / {sc['name']} / {result['vehicle']}"
+    table = Table(title=title)
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    rows = [
+        ("e_beta (rad)", f"{m['e_beta']:.5f}"),
+        ("e_r (rad/s)", f"{m['e_r']:.5f}"),
+        ("stable", "yes" if m["stable"] else f"no: {m['cause']}"),
+        ("t_loss (s)", "-" if m["stable"] else f"{m['t_loss']:.3f}"),
+        ("peak |beta| (rad)", f"{m['peak_abs_beta']:.4f}"),
+        ("peak inner slip ratio", f"{m['peak_inner_slip_ratio']:+.4f}"),
+        ("peak |T_R - T_L| (N m)", f"{m['peak_abs_torque_difference']:.1f}"),
+        ("final t (s)", f"{f['t']:.3f}"),
+        ("final beta (rad)", f"{f['beta']:+.5f}"),
+        ("final yaw rate (rad/s)", f"{f['yaw_rate']:+.4f}"),
+        ("final r* (rad/s)", f"{f['yaw_rate_target']:+.4f}"),
+        ("final vx (m/s)", f"{f['vx']:.3f}"),
+    ]
+    for k, v in rows:
+        table.add_row(k, v)
+    Console().print(table)
+
+
+@app.command()
+def run(
+    vehicle: str = typer.Option("fsae-ev", "--vehicle", help="preset name or path to a vehicle YAML file"),
+    controller: str = typer.Option("side-slip-pid", "--controller",
+                                   help="equal-torque, ackermann or side-slip-pid"),
+    scenario: str = typer.Option("step-0.1", "--scenario",
+                                 help="step or sine (with --amplitude), a built-in name (step-0.1, sine-0.13, ...) "
+                                      "or a scenario YAML file"),
+    amplitude: Optional[float] = typer.Option(None, "--amplitude", help="front-wheel steer amplitude, rad"),
+    frequency: Optional[float] = typer.Option(None, "--frequency",
+                                              help="sine frequency, Hz (default 1/6: sin(pi t/3))"),
+    speed: Optional[float] = typer.Option(None, "--speed", help="speed held by the speed unit, m/s (default 15)"),
+    duration: Optional[float] = typer.Option(
+        None, "--duration", help="total simulated time, s; the metrics then cover the steer onset to the end "
+                                 "(default: onset + 5 s for a step, + 6 s for a sine)"),
+    out: Optional[Path] = typer.Option(None, "--out", help="folder for solution.csv|parquet, metrics.json, run.png"),
+    fmt: str = typer.Option("csv", "--format", help="format of the solution file with --out: csv or parquet"),
+    settings: Optional[List[str]] = typer.Option(
+        None, "--set", help="controller setting KEY=VALUE, repeatable (e.g. side_slip.kp=0.5, sample_time_s=0.002)"),
+    vehicle_settings: Optional[List[str]] = typer.Option(
+        None, "--vehicle-set", help="vehicle value KEY=VALUE by dotted path, repeatable (e.g. chassis.mass_kg=300)"),
+    as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
+) -> None:
+    """Simulate one electronic differential through one scenario and report the paper's
+    error metrics (E34-E36), stability and the final state."""
+    from evdiff.parameters.vehicle import load_vehicle
+    from evdiff.simulation import Simulation
+
+    with input_errors():
+        if fmt not in ("csv", "parquet"):
+            raise RunOptionError(f"--format must be csv or parquet, got '{fmt}'")
+        car = load_vehicle(vehicle)
+        changes = _parse_assignments(vehicle_settings, "--vehicle-set")
+        if changes:
+            car = car.replace(**changes)
+        ctrl, sample_time = build_controller(controller, _parse_assignments(settings, "--set"), car)
+        sc = build_scenario(scenario, amplitude, frequency, speed, duration)
+        sol = Simulation(car, ctrl, sc, sample_time_s=sample_time).solve()
+        result = run_result(sol, sc)
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            sol.save(out / f"solution.{fmt}")
+            (out / "metrics.json").write_text(json.dumps(result, indent=2))
+            sol.plot(out / "run.png")
+    if as_json:
+        print_json(result)
+    else:
+        _print_table(result)
+        if out is not None:
+            typer.echo(f"wrote {out / f'solution.{fmt}'}, {out / 'metrics.json'}, {out / 'run.png'}")

@@ -1,0 +1,539 @@
+"""REPORT.md of ``evdiff reproduce``: the parameters used, the table, each claim of
+PAPER.md section 6 with its verdict and the numbers that decide it, the sensitivity table,
+a physics explanation written from the run's own numbers, and the list of figures.
+
+Nothing in the report is typed in by hand: every number comes from the runs, the vehicle
+or the criteria of :mod:`evdiff.experiments.claims`; every verdict from those criteria.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from evdiff.experiments import claims as C
+from evdiff.experiments.reproduce import (
+    CONTROLLER_LABELS, CONTROLLERS, PROPOSED, SCENARIO_LABELS, SCENARIOS, table2_markdown,
+)
+
+G = 9.81
+YAW_CLAIMS = ("step0.1-neutral", "step0.12-pid-closest", "sine0.1-yaw", "sine0.13-pid-best", "sine0.13-et-between",
+              "table2-yaw")
+"""Claims that turn on how close the yaw rate at zero side slip lies to r*."""
+CHECK, CROSS = "✓", "✗"
+
+
+# ------------------------------------------------------------------------- parameters
+def _inline_comment(rest: str) -> str | None:
+    """The ``# comment`` of the value part of a YAML line (quotes respected)."""
+    quote = None
+    for i, ch in enumerate(rest):
+        if quote:
+            if ch == quote:
+                quote = None
+        elif ch in "'\"":
+            quote = ch
+        elif ch == "#" and (i == 0 or rest[i - 1].isspace()):
+            return rest[i + 1:].strip()
+    return None
+
+
+def yaml_comments(path) -> dict[str, str]:
+    """``{dotted key: inline comment}`` of a block-style YAML file (the reasons a vehicle
+    file gives beside its values)."""
+    out: dict[str, str] = {}
+    stack: list[tuple[int, str]] = []
+    try:
+        text = Path(path).read_text()
+    except OSError:
+        return out
+    for line in text.splitlines():
+        m = re.match(r"^(\s*)([A-Za-z_][\w\-]*)\s*:(.*)$", line)
+        if not m or line.lstrip().startswith("#"):
+            continue
+        indent, key, rest = len(m.group(1)), m.group(2), m.group(3)
+        while stack and stack[-1][0] >= indent:
+            stack.pop()
+        dotted = ".".join([k for _, k in stack] + [key])
+        comment = _inline_comment(rest)
+        if comment:
+            out[dotted] = comment
+        if not rest.strip() or rest.strip().startswith("#"):
+            stack.append((indent, key))
+    return out
+
+
+def _flatten(data: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in data.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def _cell(text) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def parameters_section(vehicle, vehicle_path) -> list[str]:
+    from evdiff.parameters.vehicle import PRESET_DIR, load_vehicle
+
+    values = _flatten(vehicle.model_dump(exclude={"base_dir"}))
+    comments = yaml_comments(vehicle_path) if vehicle_path is not None else {}
+    preset_file = (PRESET_DIR / "fsae-ev.yaml").resolve()
+    is_preset = vehicle_path is not None and Path(vehicle_path).resolve() == preset_file
+    preset = None if is_preset else _flatten(load_vehicle("fsae-ev").model_dump(exclude={"base_dir"}))
+    n_paper = sum(1 for k in values if comments.get(k, "").startswith("Table 1"))
+    lines = [
+        "## 1. Parameters used",
+        "",
+        f"Vehicle `{vehicle.name}` from `{vehicle_path or 'a Vehicle object built in Python'}` "
+        f"(full dump: `vehicle-used.yaml`). Source: {_cell(vehicle.source)}.",
+        "",
+        f"{n_paper} values are the paper's Table 1; the others are chosen, with the reason the file gives "
+        "beside each (the paper does not give them).",
+        "",
+        "| parameter | value | origin | reason given in the file |",
+        "|---|---|---|---|",
+    ]
+    for key, value in values.items():
+        if key in ("name", "source"):
+            continue
+        comment = comments.get(key, "")
+        if comment.startswith("Table 1"):
+            origin = "paper (Table 1)"
+        elif comment:
+            origin = "chosen"
+        else:
+            origin = "not stated in the file"
+        if preset is not None and key in preset and preset[key] != value:
+            origin += f"; fsae-ev preset: {preset[key]}"
+        lines.append(f"| `{key}` | {_cell(value)} | {_cell(origin)} | {_cell(comment) or '-'} |")
+    lines.append("")
+    return lines
+
+
+# ------------------------------------------------------------------------------ claims
+def claims_table(results) -> list[str]:
+    lines = ["| claim | test | the paper says | criterion | verdict | deciding numbers |",
+             "|---|---|---|---|---|---|"]
+    for c in results:
+        lines.append(f"| {c.id} | {_cell(c.scenario)} | {_cell(c.paper)} | {_cell(c.criterion)} | "
+                     f"**{c.verdict}** | {_cell(c.numbers_text())} |")
+    return lines
+
+
+def sensitivity_matrix(sens, results) -> list[str]:
+    """Claims (rows) x grid points (columns), ✓ where the claim holds."""
+    pts = sens.points
+    head = "| claim | " + " | ".join(p.label + (" (as run)" if sens.own[p.label] else "") for p in pts) + " |"
+    lines = [head, "|---|" + ":---:|" * len(pts)]
+    for i, c in enumerate(results):
+        cells = [CHECK if sens.claims[p.label][i].holds else CROSS for p in pts]
+        lines.append(f"| {c.id} | " + " | ".join(cells) + " |")
+    stable = [sum(1 for r in sens.runs[p.label].values() if r.row["stable"]) for p in pts]
+    held = [sum(1 for c in sens.claims[p.label] if c.holds) for p in pts]
+    lines.append("| claims reproduced | " + " | ".join(f"{h}/{len(results)}" for h in held) + " |")
+    lines.append("| stable runs | " + " | ".join(f"{s}/{len(sens.runs[p.label])}" for s, p in zip(stable, pts)) + " |")
+    rows = [("equal torque: steady beta, 0.1 rad step (rad)", "equal-torque", "beta_tail", "{:+.4f}"),
+            ("equal torque: steady r/r*, 0.1 rad step", "equal-torque", None, "{:.3f}"),
+            ("side-slip PID: steady inner slip, 0.1 rad step", PROPOSED, "slip_ratio_inner_tail", "{:+.4f}")]
+    for title, ctrl, key, fmt in rows:
+        cells = []
+        for p in pts:
+            row = sens.runs[p.label][("step-0.1", ctrl)].row
+            value = _ratio(row) if key is None else row[key]
+            cells.append(fmt.format(value) + ("" if row["stable"] else " (lost)"))
+        lines.append(f"| {title} | " + " | ".join(cells) + " |")
+    return lines
+
+
+# --------------------------------------------------------------------- physics helpers
+def _beta_zero_speed(lin) -> float | None:
+    """Speed at which the linear model's passive beta/delta crosses zero (bisection)."""
+    lo, hi = 2.0, 60.0
+    f_lo, f_hi = lin.with_speed(lo).beta_per_delta, lin.with_speed(hi).beta_per_delta
+    if f_lo * f_hi > 0:
+        return None
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        f_mid = lin.with_speed(mid).beta_per_delta
+        if f_lo * f_mid <= 0:
+            hi = mid
+        else:
+            lo, f_lo = mid, f_mid
+    return 0.5 * (lo + hi)
+
+
+def _rig_mu(vehicle) -> float:
+    """mu_y of the tyre file as fitted (no road scaling) at the static rear load."""
+    from evdiff.models.vehicle import static_loads
+    from evdiff.tyre import MagicFormula
+
+    return float(MagicFormula.from_tir(vehicle.tyre_path()).peak_friction(float(static_loads(vehicle)[2]))[1])
+
+
+def _row(runs, sc, c):
+    return runs[(sc, c)].row
+
+
+def _lost_rows(runs_by_label: dict) -> list[tuple[str, dict]]:
+    out = []
+    for label, runs in runs_by_label.items():
+        for run in runs.values():
+            if not run.row["stable"]:
+                out.append((label, run.row))
+    return out
+
+
+def _demand_g(scenario, wheelbase) -> float:
+    """Neutral-steer lateral acceleration the test asks for at its peak steer (g)."""
+    return scenario.speed_mps ** 2 * abs(scenario.amplitude_rad) / wheelbase / G
+
+
+def physics_section(vehicle, runs, results, sens) -> list[str]:
+    from evdiff.experiments import sensitivity as S
+    from evdiff.models.linear import LinearModel
+    from evdiff.models.vehicle import static_loads
+
+    lines = ["## 5. Why: the physics behind the verdicts", ""]
+    v = runs[(SCENARIOS[0], CONTROLLERS[0])].solution.scenario.speed_mps
+    static = static_loads(vehicle)
+    fz_rear = float(static[2])
+    tyre = vehicle.magic_formula()
+    kw = {} if vehicle.tyre.pressure_Pa is None else {"pressure": vehicle.tyre.pressure_Pa}
+    mux_r, muy_r = (float(x) for x in tyre.peak_friction(fz_rear, **kw))
+    muy_f = float(tyre.peak_friction(float(static[0]), **kw)[1])
+    rig = _rig_mu(vehicle)
+    steps = [sc for sc in SCENARIOS if sc.startswith("step")]
+
+    # (a) what the tests demand
+    demand = {sc: _demand_g(runs[(sc, PROPOSED)].solution.scenario, vehicle.wheelbase_m) for sc in SCENARIOS}
+    reached = {sc: max(_row(runs, sc, c)["peak_abs_ay_g"] for c in CONTROLLERS) for sc in SCENARIOS}
+    rear_use = {sc: max(_row(runs, sc, c)["peak_friction_use_rear"] for c in CONTROLLERS) for sc in SCENARIOS}
+    lo, hi = S.ASPHALT_SCALE
+    room = "room" if max(rear_use.values()) < 1.0 else "no room left"
+    lines += [
+        f"**What the tests ask.** At vx = {v:g} m/s the neutral-steer lateral acceleration vx^2 delta / l at the "
+        "peak steer is " + ", ".join(f"{demand[sc]:.2f} g ({SCENARIO_LABELS[sc]})" for sc in SCENARIOS) + ". "
+        f"With this vehicle's tyre (road_friction_scale {vehicle.tyre.road_friction_scale:g}) the peak friction "
+        f"coefficients at the static loads are mu_y {muy_f:.2f} front / {muy_r:.2f} rear and mu_x {mux_r:.2f} rear, "
+        f"so the car has {room}: the largest |ay| reached in each test is "
+        + ", ".join(f"{reached[sc]:.2f} g" for sc in SCENARIOS)
+        + ", and the largest friction use of the rear tyres (load-weighted, 1 = on the friction ellipse) is "
+        + ", ".join(f"{rear_use[sc]:.2f}" for sc in SCENARIOS) + ". "
+        f"On a road with {lo:g}-{hi:g} of the rig grip (a slick on dry asphalt) mu_y would be "
+        f"{lo * rig:.2f}-{hi * rig:.2f}: the paper's tests are then limit manoeuvres, taken at or beyond the "
+        "grip of the car. Lateral load transfer takes the inner rear wheel of this light car down to "
+        f"{min(_row(runs, sc, c)['min_inner_fz_ratio'] for sc in SCENARIOS for c in CONTROLLERS):.0%} of its "
+        "static load here" + (f" and to {_grid_min_inner(sens):.0%} across the sensitivity grid." if sens is not None
+                              else "."),
+        "",
+    ]
+    front_sat = [sc for sc in SCENARIOS
+                 if max(_row(runs, sc, c)["peak_friction_use_front"] for c in CONTROLLERS) >= 0.98]
+    if front_sat:
+        lines += [f"The front tyres reach their peak (friction use >= 0.98) in "
+                  f"{', '.join(SCENARIO_LABELS[s] for s in front_sat)}: a steer step or a large steer puts the "
+                  "full angle on the front slip angles before the car has yawed.", ""]
+
+    # (b) passive side slip and balance
+    lin = LinearModel.from_vehicle(vehicle, v)
+    vzero = _beta_zero_speed(lin)
+    et_beta = {sc: _row(runs, sc, "equal-torque")["beta_tail"] for sc in steps}
+    lin_beta = {sc: lin.beta_per_delta * runs[(sc, PROPOSED)].solution.scenario.amplitude_rad for sc in steps}
+    et_ratio = {sc: _ratio(_row(runs, sc, "equal-torque")) for sc in steps}
+    lin_ratio = lin.yaw_rate_per_delta / lin.neutral_yaw_rate_per_delta
+    text = ("**Passive side slip and balance.** With equal torque (an open differential) the steady side slip is "
+            + ", ".join(f"{et_beta[sc]:+.4f} rad ({SCENARIO_LABELS[sc]})" for sc in steps)
+            + "; the linear roll model (static loads) predicts "
+            + ", ".join(f"{lin_beta[sc]:+.4f} rad" for sc in steps) + ". ")
+    if vzero is not None:
+        text += (f"Its beta-zero speed, where the passive beta/delta changes sign, is {vzero:.1f} m/s, "
+                 f"{'above' if vzero > v else 'below'} the test speed. ")
+    text += ("In steady cornering beta = lr r / vx - alpha_rear: positive (velocity left of the heading in a "
+             "left turn) while the rear tyres need less slip angle than lr r / vx, negative when they need more "
+             "(higher speed, or rear tyres nearing their limit: the approach to a spin). A positive beta the "
+             "side-slip controller removes by yawing the car more, braking the inner rear wheel; a negative one by "
+             "yawing it less, driving the inner rear wheel, the one lateral load transfer has unloaded. "
+             f"The linear model is almost neutral (r/r* = {lin_ratio:.3f}), the nonlinear car with equal torque "
+             "settles at " + ", ".join(f"r/r* = {et_ratio[sc]:.3f} ({SCENARIO_LABELS[sc]})" for sc in steps)
+             + f": with {vehicle.suspension.roll_stiffness_front_fraction:.0%} of the roll stiffness at the front, "
+             "the front axle takes most of the load transfer, and the load-sensitive tyres lose cornering force "
+             "there.")
+    if sens is not None:
+        share = _balance_by_share(sens, vehicle)
+        if share:
+            text += (" Across the grid (at this vehicle's grip) the equal-torque 0.1 rad step settles at "
+                     + ", ".join(f"r/r* = {r:.3f} (front share {f:g}{', lost' if not ok else ''})"
+                                 for f, r, ok in share) + ".")
+        pos = [p.label for p in sens.points if _stable_row(sens, p, "equal-torque")
+               and _stable_row(sens, p, "equal-torque")["beta_tail"] > 0]
+        neg = [p.label for p in sens.points if _stable_row(sens, p, PROPOSED)
+               and _stable_row(sens, p, PROPOSED)["slip_ratio_inner_tail"] < 0]
+        link = "exactly" if pos == neg else "not exactly"
+        text += (" The sign of the passive beta decides what the controller does with the inner wheel in the "
+                 f"steady 0.1 rad step: passive beta > 0 at {', '.join(pos) or 'no grid point'}; the side-slip "
+                 f"PID's steady inner slip < 0 (braking) at {', '.join(neg) or 'no grid point'} ({link} the same "
+                 "points). Elsewhere it drives the inner wheel.")
+    lines += [text, ""]
+
+    # (c) zero side slip fixes the yaw rate (E17, E31)
+    dfx = lin.dT_star_per_delta / vehicle.wheels.radius_m
+    r_beta0 = lin.steady_state(1.0, dfx)["yaw_rate"] / lin.neutral_yaw_rate_per_delta
+    pid = {sc: _ratio(_row(runs, sc, PROPOSED)) for sc in steps}
+    ack = {sc: _ratio(_row(runs, sc, "ackermann")) for sc in steps}
+    lines += [
+        "**Zero side slip fixes the yaw rate.** Side slip and yaw rate are coupled (E17, E31): once beta is "
+        f"held at zero, r is what the car's balance gives. The linear model puts it at {r_beta0:.2f} r*; in "
+        "the nonlinear runs (load transfer, load-sensitive tyres, camber) the side-slip PID settles at "
+        + ", ".join(f"r = {pid[sc]:.3f} r* ({SCENARIO_LABELS[sc]})" for sc in steps)
+        + ". The Ackermann method drives the rear wheels at the speeds of the kinematic yaw rate "
+        "vr tan(delta)/l, which is r* within the small-angle error, and reaches r = "
+        + ", ".join(f"{ack[sc]:.3f} r* ({SCENARIO_LABELS[sc]})" for sc in steps)
+        + ". Whether the proposed method is also closest to r* (and several times better in e_r) therefore "
+        "depends on how near this car's zero-beta yaw rate lies to neutral steer, not on the controller's gains.",
+        "",
+    ]
+
+    # (d) what limits the side-slip controller
+    rows = {sc: _row(runs, sc, PROPOSED) for sc in SCENARIOS}
+    pt = vehicle.powertrain
+    limit_v = min(pt.torque_cap_Nm, pt.peak_power_W * vehicle.wheels.radius_m / v)
+    worst = max(SCENARIOS, key=lambda sc: rows[sc]["peak_abs_torque_difference"])
+    at_limit = max(rows[sc]["motor_limit_fraction"] for sc in SCENARIOS)
+    text = ("**What limits the side-slip controller.** Its torque difference peaks at "
+            f"{rows[worst]['peak_abs_torque_difference']:.0f} N m ({SCENARIO_LABELS[worst]}); each motor can give "
+            f"{limit_v:.0f} N m at {v:g} m/s (the smaller of its {pt.torque_cap_Nm:g} N m cap and "
+            f"{pt.peak_power_W / 1000:g} kW at the wheel speed), and a motor is at that limit for "
+            + ", ".join(f"{rows[sc]['motor_limit_fraction']:.0%}" for sc in SCENARIOS) + " of the four windows. ")
+    text += ("The motors are not what bounds it here; " if at_limit < 0.01 else "The motors saturate; besides, ")
+    text += ("the inner rear tyre is: its load falls to "
+             + ", ".join(f"{rows[sc]['min_inner_fz_ratio']:.0%}" for sc in SCENARIOS)
+             + f" of its static {fz_rear:.0f} N and its peak slip ratio is "
+             + ", ".join(f"{rows[sc]['peak_inner_slip_ratio']:+.3f}" for sc in SCENARIOS)
+             + " in the four tests. A brake or drive torque beyond mu_x Fz R of that wheel locks or flares it; "
+             "the paper's controller has no wheel-slip limit, and neither has evdiff's (as in the paper).")
+    lines += [text, ""]
+
+    # (e) the claims that fail here
+    failed = [c for c in results if not c.holds]
+    if failed:
+        lines += ["**The claims not reproduced with these parameters:**", ""]
+        for c in failed:
+            lines.append(f"- `{c.id}`: " + _explain(c, runs, sens, r_beta0))
+        lines.append("")
+
+    # (f) the lost runs, anywhere in the study
+    lost = _lost_rows(sens.runs) if sens is not None else _lost_rows({"as run": runs})
+    if lost:
+        lines += _lost_paragraph(lost, sens, fz_rear, (min(demand.values()), max(demand.values())))
+    return lines
+
+
+def _ratio(row) -> float:
+    target = row["yaw_rate_target_tail"]
+    return row["yaw_rate_tail"] / target if abs(target) > 1e-9 else 0.0
+
+
+def _grid_min_inner(sens) -> float:
+    return min(run.row["min_inner_fz_ratio"] for runs in sens.runs.values() for run in runs.values())
+
+
+def _stable_row(sens, point, controller, scenario="step-0.1"):
+    row = sens.runs[point.label][(scenario, controller)].row
+    return row if row["stable"] else None
+
+
+def _balance_by_share(sens, vehicle) -> list[tuple[float, float, bool]]:
+    mu = vehicle.tyre.road_friction_scale
+    out = []
+    for p in sens.points:
+        if p.lky == 1.0 and p.road_friction_scale == mu:
+            row = sens.runs[p.label][("step-0.1", "equal-torque")].row
+            out.append((p.front_fraction, _ratio(row), bool(row["stable"])))
+    return sorted(out)
+
+
+def _points_where(sens, claim_id, holds=True) -> list[str]:
+    if sens is None:
+        return []
+    return [p.label for p in sens.points if next(c for c in sens.claims[p.label] if c.id == claim_id).holds == holds]
+
+
+def _explain(c, runs, sens, r_beta0) -> str:
+    where = _points_where(sens, c.id)
+    at = (f" It holds at the grid points {', '.join(where)}." if where else
+          " It holds at no point of the sensitivity grid." if sens is not None else "")
+    if c.id.endswith("ack-diverges"):
+        row = _row(runs, c.scenario, "ackermann")
+        return (f"the Ackermann car stays stable: peak |beta| {row['peak_abs_beta']:.4f} rad, peak rear friction use "
+                f"{row['peak_friction_use_rear']:.2f}, so its rear axle keeps a reserve of "
+                f"{max(0.0, 1 - row['peak_friction_use_rear']):.0%} of its grip. Imposing the Ackermann wheel speeds "
+                "spins a car only when the rear axle has no reserve left." + at)
+    if c.id == "sine0.13-et-between":
+        ack = _row(runs, "sine-0.13", "ackermann")
+        et = _row(runs, "sine-0.13", "equal-torque")
+        state = "stable" if ack["stable"] else "lost"
+        return (f"{c.numbers_text()}. The Ackermann run is {state} (e_beta {ack['e_beta']:.3g} rad, e_r "
+                f"{ack['e_r']:.3g} rad/s against equal torque's {et['e_beta']:.3g} rad, {et['e_r']:.3g} rad/s); the "
+                "paper's order needs a diverging Ackermann car, see sine0.13-ack-diverges." + at)
+    if c.id in YAW_CLAIMS:
+        row = _row(runs, "step-0.1", PROPOSED)
+        return (f"{c.numbers_text()}. Holding beta at zero sets r (linear model: {r_beta0:.2f} r*; nonlinear "
+                f"0.1 rad step: {_ratio(row):.3f} r*), while the Ackermann method imposes a yaw rate near r*; see "
+                "'Zero side slip fixes the yaw rate'." + at)
+    return f"{c.numbers_text()}." + at
+
+
+def _lost_paragraph(lost, sens, fz_rear, demand) -> list[str]:
+    lines = [
+        "**The runs lost in the study** (all grid points; t after the steer onset; the inner driven wheel at the "
+        "loss: load per unit of static load, slip ratio, motor torque and the torque its load could carry, "
+        "mu_x Fz R; the largest load-weighted friction use of the rear tyres):",
+        "",
+        "| point | test | method | cause | t (s) | inner Fz / static | inner slip | inner torque (N m) | "
+        "mu_x Fz R (N m) | peak rear friction use |",
+        "|---|---|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for label, r in lost:
+        lines.append(
+            f"| {label} | {r['scenario']} | {r['controller']} | {r['cause']} | "
+            f"{r['t_loss'] - r['window_start_s']:.2f} | {r['inner_fz_end_ratio']:.2f} | "
+            f"{r['inner_slip_ratio_end']:+.2f} | {r['inner_torque_end_Nm']:+.0f} | "
+            f"{r['inner_traction_limit_end_Nm']:.0f} | {r['peak_friction_use_rear']:.2f} |")
+    lines.append("")
+    wheel = [(lab, r) for lab, r in lost if r["cause"] in ("wheel flare", "wheel lock")]
+    slide = [(lab, r) for lab, r in lost if r["cause"] not in ("wheel flare", "wheel lock")]
+    if wheel:
+        ratios = [r["inner_fz_end_ratio"] for _, r in wheel]
+        over = sum(1 for _, r in wheel if abs(r["inner_torque_end_Nm"]) > r["inner_traction_limit_end_Nm"])
+        who = sorted({r["controller"] for _, r in wheel})
+        flare = sum(1 for _, r in wheel if r["cause"] == "wheel flare")
+        driving = sum(1 for _, r in wheel if r["inner_torque_end_Nm"] > 0)
+        text = (f"{len(wheel)} runs ended with the inner driven wheel flaring or locking ({flare} flares, {driving} "
+                f"with the wheel driven), by {', '.join(CONTROLLER_LABELS.get(w, w) for w in who)}. At the loss "
+                f"that wheel carried {min(ratios):.0%} to {max(ratios):.0%} of its static {fz_rear:.0f} N, and in "
+                f"{over} of the {len(wheel)} its motor torque exceeded mu_x Fz R, the most its load could carry: "
+                f"lateral load transfer at {demand[0]:.1f}-{demand[1]:.1f} g unloads the inner rear wheel, and any "
+                "torque above what it can carry spins it up (or locks it).")
+        if sens is not None:
+            per_share = {}
+            point_of = {p.label: p for p in sens.points}
+            for lab, _ in wheel:
+                f = point_of[lab].front_fraction
+                per_share[f] = per_share.get(f, 0) + 1
+            shares = sorted({p.front_fraction for p in sens.points})
+            counts = [per_share.get(f, 0) for f in shares]
+            text += (" Flares and locks per front share of the roll stiffness: "
+                     + ", ".join(f"{f:g}: {n}" for f, n in zip(shares, counts)) + ".")
+            if all(a >= b for a, b in zip(counts, counts[1:])) and counts[0] > counts[-1]:
+                text += (" They fall as the front share grows: the more of the roll stiffness the rear axle "
+                         "carries, the more of the load transfer falls on the driven wheels.")
+        lines += [text, ""]
+    if slide:
+        who = sorted({r["controller"] for _, r in slide})
+        use = [r["peak_friction_use_rear"] for _, r in slide]
+        lines += [
+            f"{len(slide)} runs spun or slid out ({', '.join(CONTROLLER_LABELS.get(w, w) for w in who)}), at the "
+            f"grid points {', '.join(sorted({lab for lab, _ in slide}))}: the rear tyres reached a friction use of "
+            f"{min(use):.2f} to {max(use):.2f}, i.e. the rear axle saturated.",
+            "",
+        ]
+    return lines
+
+
+# ---------------------------------------------------------------------------- report
+def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivity, figures, wall_time_s) -> Path:
+    """Write REPORT.md (see the module docstring)."""
+    from evdiff import __version__
+
+    path = Path(path)
+    n_ok = sum(1 for c in claims if c.holds)
+    lines = [
+        "# evdiff reproduce: Electric Vehicle Side-Slip Control via Electronic Differential",
+        "",
+        f"evdiff {__version__}; vehicle `{vehicle.name}` from `{vehicle_path or 'a Vehicle object'}`; "
+        f"{len(runs)} runs ({len(SCENARIOS)} tests x {len(CONTROLLERS)} methods)"
+        + (f" plus {len(sensitivity.points)} sensitivity points" if sensitivity is not None else "")
+        + f"; run and drawn in {wall_time_s:.1f} s.",
+        "",
+        f"**{n_ok} of {len(claims)} claims of the paper (PAPER.md section 6) are reproduced** with these "
+        "parameters" + (": not " + ", ".join(f"`{c.id}`" for c in claims if not c.holds) if n_ok < len(claims) else "")
+        + ". The verdicts follow from the criteria in section 3 applied to this run's numbers (`runs.csv`).",
+        "",
+    ]
+    lines += parameters_section(vehicle, vehicle_path)
+    lines += [
+        "## 2. Table 2: errors of the three methods (E34-E36)",
+        "",
+        "e_beta = mean |beta| and e_r = mean |r* - r| over the metric window (the 5 s after a step, the 6 s of "
+        "a sine), r* = vx delta / l. The paper's Table 2 lists the 0.1 rad step and the 0.1 sine; PAPER.md "
+        "gives no numbers for it, so the comparison is by the ratios of claims table2-beta and table2-yaw. "
+        "A lost run (stable = no) is averaged over the part it lived; t_loss is measured from t = 0 "
+        "(the steer starts at 1 s). The same table is in `table2.csv`, all metrics in `runs.csv`.",
+        "",
+    ]
+    lines += table2_markdown(table).rstrip("\n").split("\n")
+    lines += ["", "## 3. The paper's claims", "", "How a claim is decided (thresholds fixed in the code of "
+              "`evdiff.experiments.claims`; no run's numbers feed back into them):", ""]
+    lines += [f"- {rule}" for rule in C.rules()]
+    lines.append("")
+    lines += claims_table(claims)
+    lines.append("")
+    lines += ["## 4. Sensitivity to what the paper does not give", ""]
+    if sensitivity is None:
+        lines += ["Not run (`--no-sensitivity`).", ""]
+    else:
+        from evdiff.experiments import sensitivity as S
+
+        lines += [
+            "Columns: road_friction_scale / roll_stiffness_front_fraction (the damping split set equal); "
+            f"the last column scales the tyre's cornering stiffness by LKY = {S.LKY_VARIATION:g} at the "
+            f"vehicle's own grip and split. Grid: friction {', '.join(f'{x:g}' for x in S.FRICTION_SCALES)} of the "
+            f"rig fit (1.0 = as fitted, mu_y {_rig_mu(vehicle):.2f} at the static rear load; "
+            f"{S.ASPHALT_SCALE[0]:g}-{S.ASPHALT_SCALE[1]:g} is nearer a slick on dry asphalt) x front share "
+            f"{', '.join(f'{x:g}' for x in S.FRONT_FRACTIONS)}. {CHECK} = claim reproduced at that point "
+            "(same criteria, all 12 runs repeated there; numbers in `sensitivity_runs.csv`).",
+            "",
+        ]
+        lines += sensitivity_matrix(sensitivity, claims)
+        lines.append("")
+    lines += physics_section(vehicle, runs, claims, sensitivity)
+    lines += ["## 6. Figures", "",
+              "The analogues of the paper's Figures 6-19: for each test, the signals the paper plots (PAPER.md "
+              "section 6), the three methods overlaid. PAPER.md does not give the paper's figure-by-figure "
+              "numbering, so the files are named by test and signal.", "",
+              "| file | shows |", "|---|---|"]
+    for f in figures:
+        lines.append(f"| `figures/{f.file}` | {_cell(f.caption)} |")
+    lines.append("")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def parse_claims_table(text: str) -> dict[str, str]:
+    """``{claim id: verdict}`` read back from a REPORT.md (for checks)."""
+    out = {}
+    ids = {c.id for c in C.CLAIMS}
+    for line in text.splitlines():
+        cells = [x.strip() for x in re.split(r"(?<!\\)\|", line)[1:-1]]
+        if len(cells) == 6 and cells[0] in ids:
+            out[cells[0]] = cells[4].strip("*")
+    return out
+
+
+def parse_sensitivity_matrix(text: str) -> tuple[list[str], dict[str, list[bool]]]:
+    """(column labels, {claim id: [holds per column]}) read back from a REPORT.md."""
+    ids = {c.id for c in C.CLAIMS}
+    labels, rows = [], {}
+    for line in text.splitlines():
+        cells = [x.strip() for x in re.split(r"(?<!\\)\|", line)[1:-1]]
+        if cells and cells[0] == "claim" and len(cells) > 1 and cells[1] != "test":
+            labels = [c.replace(" (as run)", "") for c in cells[1:]]
+        elif labels and cells and cells[0] in ids and all(x in (CHECK, CROSS) for x in cells[1:]) and len(cells) > 1:
+            rows[cells[0]] = [x == CHECK for x in cells[1:]]
+    return labels, rows

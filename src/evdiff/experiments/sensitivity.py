@@ -1,0 +1,148 @@
+"""How the paper's claims depend on what the paper does not give.
+
+The grid crosses the road grip (``tyre.road_friction_scale``: the Magic Formula LMUX = LMUY
+against the test-rig fit) with the front share of the roll stiffness
+(``suspension.roll_stiffness_front_fraction``, the damping split set equal), and adds one
+tyre-stiffness point: the cornering stiffness scaled by :data:`LKY_VARIATION` (the .tir
+scaling factor LKY, not a vehicle field, so a derived copy of the vehicle's tyre file is
+written to a temporary folder for it) at the vehicle's own grip and split. At every point
+the 12 runs are repeated and every claim of :mod:`evdiff.experiments.claims` evaluated.
+"""
+
+from __future__ import annotations
+
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+FRICTION_SCALES = (0.4, 0.6, 0.8, 1.0)
+"""Road grip over the rig fit's: 1.0 is the fit as is (mu_y ~3 at 1000 N); 0.5-0.6 is
+nearer a racing slick on dry asphalt; at 0.4 the grip is below what the paper's tests ask
+(a damp track)."""
+ASPHALT_SCALE = (0.5, 0.6)
+"""Range of road_friction_scale that stands for a racing slick on dry asphalt (the preset's
+comment)."""
+FRONT_FRACTIONS = (0.45, 0.55, 0.70)
+"""Front share of the roll stiffness (and damping): rear-biased, near-even, the preset's."""
+LKY_VARIATION = 0.7
+"""Cornering-stiffness scale of the extra tyre point (a softer, warmer or worn tyre than the
+rig fit)."""
+
+
+@dataclass(frozen=True)
+class GridPoint:
+    """One point of the study: the changes to the vehicle, and LKY for the tyre."""
+
+    road_friction_scale: float
+    front_fraction: float
+    lky: float = 1.0
+
+    @property
+    def label(self) -> str:
+        text = f"{self.road_friction_scale:.1f}/{self.front_fraction:.2f}"
+        return text if self.lky == 1.0 else f"{text} LKY{self.lky:g}"
+
+    def changes(self) -> dict:
+        return {"tyre.road_friction_scale": self.road_friction_scale,
+                "suspension.roll_stiffness_front_fraction": self.front_fraction,
+                "suspension.roll_damping_front_fraction": self.front_fraction}
+
+
+def grid(vehicle=None) -> list[GridPoint]:
+    """The points of the study. The LKY point sits at ``vehicle``'s own grip and stiffness
+    split (the preset's 1.0 / 0.70 when no vehicle is given)."""
+    points = [GridPoint(mu, ff) for mu in FRICTION_SCALES for ff in FRONT_FRACTIONS]
+    if vehicle is not None:
+        mu0 = vehicle.tyre.road_friction_scale
+        ff0 = vehicle.suspension.roll_stiffness_front_fraction
+    else:
+        mu0, ff0 = FRICTION_SCALES[-1], FRONT_FRACTIONS[-1]
+    points.append(GridPoint(mu0, ff0, LKY_VARIATION))
+    return points
+
+
+def point_count() -> int:
+    return len(FRICTION_SCALES) * len(FRONT_FRACTIONS) + 1
+
+
+def is_own_point(point: GridPoint, vehicle) -> bool:
+    """True when ``point`` is ``vehicle`` as it is (the 'as run' column)."""
+    s = vehicle.suspension
+    return (point.lky == 1.0 and point.road_friction_scale == vehicle.tyre.road_friction_scale
+            and point.front_fraction == s.roll_stiffness_front_fraction
+            and point.front_fraction == s.roll_damping_front_fraction)
+
+
+def _scaled_tyre(vehicle, lky: float, folder: Path) -> Path:
+    """A copy of ``vehicle``'s .tir file with LKY multiplied by ``lky``, in ``folder``."""
+    src = vehicle.tyre_path()
+    text = src.read_text()
+    pattern = re.compile(r"^(\s*LKY\s*=\s*)([-+0-9.eE]+)", re.MULTILINE | re.IGNORECASE)
+    m = pattern.search(text)
+    if m:
+        text = text[:m.start(2)] + f"{float(m.group(2)) * lky:g}" + text[m.end(2):]
+    else:
+        head = re.search(r"^\[SCALING_COEFFICIENTS\][^\n]*\n", text, re.MULTILINE | re.IGNORECASE)
+        if head is None:
+            text += f"\n[SCALING_COEFFICIENTS]\nLKY = {lky:g}\n"
+        else:
+            text = text[:head.end()] + f"LKY = {lky:g}\n" + text[head.end():]
+    dst = folder / f"{src.stem}_LKY{lky:g}{src.suffix}"
+    dst.write_text(text)
+    return dst
+
+
+@dataclass
+class SensitivityResult:
+    points: list
+    runs: dict  # label -> {(scenario, controller): Run}
+    claims: dict  # label -> list[ClaimResult]
+    own: dict = field(default_factory=dict)  # label -> True if it is the vehicle as run
+
+    def frame(self):
+        """Long table: point, road_friction_scale, front_fraction, lky, claim, holds."""
+        import pandas as pd
+
+        rows = []
+        for p in self.points:
+            for c in self.claims[p.label]:
+                rows.append({"point": p.label, "road_friction_scale": p.road_friction_scale,
+                             "front_fraction": p.front_fraction, "lky": p.lky, "claim": c.id, "holds": c.holds})
+        return pd.DataFrame(rows)
+
+    def runs_frame(self):
+        """Every run of every point (the columns of runs.csv plus the point's)."""
+        import pandas as pd
+
+        rows = []
+        for p in self.points:
+            for run in self.runs[p.label].values():
+                rows.append({"point": p.label, "road_friction_scale": p.road_friction_scale,
+                             "front_fraction": p.front_fraction, "lky": p.lky, **run.row})
+        return pd.DataFrame(rows)
+
+
+def run_sensitivity(vehicle, progress=None, reuse: dict | None = None) -> SensitivityResult:
+    """Run the 12 runs at every :func:`grid` point of ``vehicle`` and evaluate the claims.
+    ``reuse``: the runs of ``vehicle`` as it is, used for the point equal to it."""
+    from evdiff.experiments import claims as C
+    from evdiff.experiments.reproduce import CONTROLLERS, SCENARIOS, records, run_matrix
+
+    points = grid(vehicle)
+    runs, results, own = {}, {}, {}
+    with tempfile.TemporaryDirectory(prefix="evdiff-sens-") as tmp:
+        for p in points:
+            own[p.label] = is_own_point(p, vehicle)
+            if own[p.label] and reuse is not None:
+                runs[p.label] = reuse
+                if progress is not None:
+                    for _ in range(len(SCENARIOS) * len(CONTROLLERS)):
+                        progress(f"sensitivity {p.label}: as run")
+            else:
+                car = vehicle.replace(**p.changes())
+                if p.lky != 1.0:
+                    car = car.replace(**{"tyre.file": str(_scaled_tyre(vehicle, p.lky, Path(tmp)))})
+                runs[p.label] = run_matrix(car, progress, label=f"sensitivity {p.label}: ")
+            results[p.label] = C.evaluate(records(runs[p.label]))
+    return SensitivityResult(points, runs, results, own)
