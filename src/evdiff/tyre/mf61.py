@@ -432,6 +432,29 @@ def _svyk(p, fz, dfz, muy, kappa, alpha, gamma):
 
 
 @njit
+def _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure):
+    """Combined-slip Fx and Fy (4.E50, 4.E58) as measured (no mirroring), with the
+    intermediate quantities the aligning moment needs. The one place the forces are
+    computed: :func:`mf_fx_fy` returns the forces, :func:`mf_fx_fy_mz` adds Mz."""
+    fz0p = p[I_LFZO] * p[I_FNOMIN]  # 4.E1
+    dfz = (fz - fz0p) / fz0p  # 4.E2a
+    nompres = p[I_NOMPRES]
+    dpi = (pressure - nompres) / nompres  # 4.E2b
+    lmux, lmuy = _friction_scaling(p, kappa, alpha, vx)  # 4.E7, 4.E8
+    red = _low_speed_factor(p, vx)
+
+    fx0, kxk = _fx0(p, fz, dfz, dpi, kappa, gamma, lmux, red)
+    fy0, muy, kya, shy, svy, by, cy = _fy0(p, fz, fz0p, dfz, dpi, alpha, gamma, lmuy, red)
+
+    gyk = _gyk(p, dfz, kappa, alpha, gamma)
+    fx = _gxa(p, dfz, kappa, alpha, gamma) * fx0  # 4.E50
+    fy = gyk * fy0  # 4.E58
+    if kappa != 0.0:  # sin(RVY5 atan(0)) = 0: SVyk vanishes without longitudinal slip
+        fy += _svyk(p, fz, dfz, muy, kappa, alpha, gamma) * red
+    return fx, fy, fy0, gyk, fz0p, dfz, dpi, lmuy, red, kxk, kya, shy, svy, by, cy
+
+
+@njit
 def mf_fx_fy(p, fz, kappa, alpha, gamma, vx, pressure, side):
     """Combined-slip Fx and Fy (no aligning moment): the vehicle model's hot-loop call.
 
@@ -464,20 +487,7 @@ def mf_fx_fy(p, fz, kappa, alpha, gamma, vx, pressure, side):
     if side < 0.0:
         alpha = -alpha
         gamma = -gamma
-    fz0p = p[I_LFZO] * p[I_FNOMIN]  # 4.E1
-    dfz = (fz - fz0p) / fz0p  # 4.E2a
-    nompres = p[I_NOMPRES]
-    dpi = (pressure - nompres) / nompres  # 4.E2b
-    lmux, lmuy = _friction_scaling(p, kappa, alpha, vx)  # 4.E7, 4.E8
-    red = _low_speed_factor(p, vx)
-
-    fx0, _ = _fx0(p, fz, dfz, dpi, kappa, gamma, lmux, red)
-    fy0, muy, _, _, _, _, _ = _fy0(p, fz, fz0p, dfz, dpi, alpha, gamma, lmuy, red)
-
-    fx = _gxa(p, dfz, kappa, alpha, gamma) * fx0  # 4.E50
-    fy = _gyk(p, dfz, kappa, alpha, gamma) * fy0  # 4.E58
-    if kappa != 0.0:  # sin(RVY5 atan(0)) = 0: SVyk vanishes without longitudinal slip
-        fy += _svyk(p, fz, dfz, muy, kappa, alpha, gamma) * red
+    fx, fy, _, _, _, _, _, _, _, _, _, _, _, _, _ = _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure)
     if side < 0.0:
         fy = -fy
     return fx, fy
@@ -501,21 +511,8 @@ def mf_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side):
     if side < 0.0:
         alpha = -alpha
         gamma = -gamma
-    fz0p = p[I_LFZO] * p[I_FNOMIN]  # 4.E1
-    dfz = (fz - fz0p) / fz0p  # 4.E2a
-    nompres = p[I_NOMPRES]
-    dpi = (pressure - nompres) / nompres  # 4.E2b
-    lmux, lmuy = _friction_scaling(p, kappa, alpha, vx)  # 4.E7, 4.E8
-    red = _low_speed_factor(p, vx)
-
-    fx0, kxk = _fx0(p, fz, dfz, dpi, kappa, gamma, lmux, red)
-    fy0, muy, kya, shy, svy, by, cy = _fy0(p, fz, fz0p, dfz, dpi, alpha, gamma, lmuy, red)
-
-    gyk = _gyk(p, dfz, kappa, alpha, gamma)
-    fx = _gxa(p, dfz, kappa, alpha, gamma) * fx0  # 4.E50
-    fy = gyk * fy0  # 4.E58
-    if kappa != 0.0:
-        fy += _svyk(p, fz, dfz, muy, kappa, alpha, gamma) * red
+    fx, fy, fy0, gyk, fz0p, dfz, dpi, lmuy, red, kxk, kya, shy, svy, by, cy = _combined_forces(
+        p, fz, kappa, alpha, gamma, vx, pressure)
 
     # --- aligning moment ---
     r0 = p[I_UNLOADED_RADIUS]
