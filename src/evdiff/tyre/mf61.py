@@ -379,6 +379,15 @@ def _fy0(p, fz, fz0p, dfz, dpi, alpha, gamma, lmuy, red):
 
 
 @njit
+def _cos_c_atan(c, y):
+    """cos(C atan(y)), the weighting curve of combined slip; for the common C = 1 it is
+    1/sqrt(1 + y^2), the same number without two transcendentals."""
+    if c == 1.0:
+        return 1.0 / math.sqrt(1.0 + y * y)
+    return math.cos(c * math.atan(y))
+
+
+@njit
 def _gxa(p, dfz, kappa, alpha, gamma):
     """Weighting of Fx by side slip, Gxa (4.E51-4.E57)."""
     cxa = p[I_RCX1]  # 4.E55
@@ -392,9 +401,9 @@ def _gxa(p, dfz, kappa, alpha, gamma):
     a_s = alpha + shxa  # 4.E53
     if a_s == shxa:  # no side slip: Gxa = Gxa0/Gxa0 = 1 (pure slip recovered exactly)
         return 1.0
-    g = math.cos(cxa * math.atan(_curved(bxa * a_s, exa)))  # 4.E51 numerator
+    g = _cos_c_atan(cxa, _curved(bxa * a_s, exa))  # 4.E51 numerator
     if shxa != 0.0:
-        g /= math.cos(cxa * math.atan(_curved(bxa * shxa, exa)))  # 4.E52
+        g /= _cos_c_atan(cxa, _curved(bxa * shxa, exa))  # 4.E52
     return g
 
 
@@ -411,9 +420,9 @@ def _gyk(p, dfz, kappa, alpha, gamma):
         return 1.0
     ra = p[I_RBY2] * (alpha - p[I_RBY3])
     byk = (p[I_RBY1] + p[I_RBY4] * gamma * gamma) / math.sqrt(1.0 + ra * ra) * p[I_LYKA]  # 4.E62
-    g = math.cos(cyk * math.atan(_curved(byk * ks, eyk)))  # 4.E59 numerator
+    g = _cos_c_atan(cyk, _curved(byk * ks, eyk))  # 4.E59 numerator
     if shyk != 0.0:
-        g /= math.cos(cyk * math.atan(_curved(byk * shyk, eyk)))  # 4.E60
+        g /= _cos_c_atan(cyk, _curved(byk * shyk, eyk))  # 4.E60
     return g
 
 
