@@ -12,6 +12,8 @@ path; the built-ins below also run inside the compiled loop, through the same ke
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from evdiff.controllers import kernels as K
@@ -166,9 +168,19 @@ class SideSlipPID(BuiltinController):
         return ("side_slip", "speed")
 
     def _schedule(self, vehicle):
-        from evdiff.models.linear import gain_schedule
+        return _gain_schedule(vehicle)
 
-        return gain_schedule(vehicle)
+
+@functools.lru_cache(maxsize=64)
+def _gain_schedule(vehicle):
+    """The linear model's schedule (Z0 R/Z2 and dT* over speed) of a vehicle, computed once
+    per vehicle (~2 ms; a sweep builds many controllers for few vehicles)."""
+    from evdiff.models.linear import gain_schedule
+
+    speeds, gain, ff = gain_schedule(vehicle)
+    for a in (speeds, gain, ff):
+        a.flags.writeable = False
+    return speeds, gain, ff
 
 
 BUILTIN = {c.name: c for c in (EqualTorque, Ackermann, SideSlipPID)}

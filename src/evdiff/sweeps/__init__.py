@@ -5,6 +5,7 @@ that a re-run resumes.
     from evdiff.sweeps import Sweep, load_results
     df = Sweep("examples/sweeps/gain-tuning.yaml").run("out/gains", workers=2)
 
+The stability-map study is :func:`evdiff.sweeps.stability_map.stability_map`.
 See :mod:`evdiff.sweeps.spec` for the spec format, :mod:`evdiff.sweeps.store` for the
 results layout and :mod:`evdiff.sweeps.executors` for where runs execute.
 """
@@ -13,10 +14,12 @@ from evdiff.sweeps.executors import DaskExecutor, Executor, ProcessExecutor, Ser
 from evdiff.sweeps.runner import run_chunk, run_one
 from evdiff.sweeps.spec import Distribution, MonteCarlo, ResolvedSpec, SweepSpec, load_spec, resolve_spec
 from evdiff.sweeps.store import ResultStore, load_results
+from evdiff.sweeps.stability_map import plot_stability_map, stability_map_spec
 from evdiff.sweeps.sweep import Sweep, SweepSummary, auto_chunk_size, run_sweep
 
 __all__ = [
     "DaskExecutor", "Distribution", "Executor", "MonteCarlo", "ProcessExecutor", "ResolvedSpec", "ResultStore",
     "SerialExecutor", "Sweep", "SweepSpec", "SweepSummary", "auto_chunk_size", "load_results", "load_spec",
-    "make_executor", "resolve_spec", "run_chunk", "run_one", "run_sweep",
+    "make_executor", "plot_stability_map", "resolve_spec", "run_chunk", "run_one", "run_sweep",
+    "stability_map_spec",
 ]

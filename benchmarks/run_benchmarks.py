@@ -1,0 +1,421 @@
+"""evdiff benchmarks, measured in one run on this machine; prints a table and writes
+``benchmarks/RESULTS.md``. Nothing here asserts: targets are reported as PASS/FAIL.
+
+    python benchmarks/run_benchmarks.py            # the full set (~1-2 min on 2 cores)
+    python benchmarks/run_benchmarks.py --quick    # fewer repeats, a smaller sweep
+    python benchmarks/run_benchmarks.py --no-dask  # skip the Dask LocalCluster
+
+What is measured:
+
+1. evdiff, one run: the 15 s sine steer 0.1 sin(pi t/3) rad at 15 m/s, controller at 1 kHz,
+   the paper's nonlinear model (Heun at 1 ms, logging every sample), compiled and warm:
+   best and median wall time of ``Simulation(...).solve()`` over N runs (and of the whole
+   ``simulate()`` call, with building the simulation), and the real-time factor, for each
+   built-in controller. Target: <= 30 ms (500x real time).
+2. CommonRoad's multi-body model (``vehiclemodels.vehicle_dynamics_mb``, parameters
+   ``parameters_vehicle2()``, initial state ``init_mb`` at 15 m/s) integrated by
+   ``scipy.integrate.odeint`` (LSODA, default tolerances) over the same 15 s: its inputs
+   are the steering *velocity*, d/dt 0.1 sin(pi t/3) = 0.1 (pi/3) cos(pi t/3), and the
+   longitudinal acceleration, here a proportional speed hold 1.0 (15 - vx) m/s^2; output
+   every 1 ms (as evdiff's log). Ratio CommonRoad / evdiff. Target >= 40x.
+3. A user's controller in plain Python (an equal-torque PI speed loop class with the
+   controller interface) through the Python path: real-time factor. Target >= 50x.
+4. Disk cache: from starting a new Python process to the end of its first 15 s run
+   (``subprocess``, interpreter start included). Target <= 3 s.
+5. Sweep throughput (runs/s) on one set of runs (grid of sine steers of 15 s, 3
+   controllers), executors started and warmed before timing (the steady state a long sweep
+   sees; the cold figures, with starting the workers, are printed too): 1 worker process,
+   2 worker processes, a Dask LocalCluster of 2 workers on 127.0.0.1. Targets:
+   2 proc / 1 proc >= 1.6, Dask / 2 proc >= 0.75.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import math
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+DURATION_S = 15.0
+SPEED_MPS = 15.0
+
+
+# -- helpers ---------------------------------------------------------------------------
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def n_cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def timed(fn, n: int):
+    times = []
+    out = None
+    for _ in range(n):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), statistics.median(times), out
+
+
+def verdict(ok: bool) -> str:
+    return "PASS" if ok else "FAIL"
+
+
+def paper_sine():
+    from evdiff.scenarios import sine
+
+    return sine(0.1, frequency_Hz=1.0 / 6.0, speed_mps=SPEED_MPS, onset_s=0.0, duration_s=DURATION_S,
+                name="0.1 sin(pi t/3), 15 s")
+
+
+# -- 1. evdiff single run -----------------------------------------------------------------
+def bench_single(repeats: int) -> dict:
+    from evdiff.controllers.controller import BUILTIN, make_controller
+    from evdiff.parameters.vehicle import load_vehicle
+    from evdiff.simulation import Simulation
+
+    vehicle = load_vehicle("fsae-ev")
+    scen = paper_sine()
+    for name in BUILTIN:
+        Simulation(vehicle, name, scen).solve()  # load/compile
+    # round robin over the controllers, so a burst of load on this shared machine hits all alike
+    solve = {n: [] for n in BUILTIN}
+    full = {n: [] for n in BUILTIN}
+    sols = {}
+    for _ in range(repeats):
+        for name in BUILTIN:
+            sim = Simulation(vehicle, make_controller(name), scen)
+            t0 = time.perf_counter()
+            sols[name] = sim.solve()
+            solve[name].append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            Simulation(vehicle, make_controller(name), scen).solve()
+            full[name].append(time.perf_counter() - t0)
+    out = {}
+    for name in BUILTIN:
+        best, med = min(solve[name]), statistics.median(solve[name])
+        out[name] = {"best_s": best, "median_s": med, "full_best_s": min(full[name]),
+                     "full_median_s": statistics.median(full[name]), "rtf_best": DURATION_S / best,
+                     "rtf_median": DURATION_S / med, "stable": sols[name].stable,
+                     "rk_steps": sols[name].rk4_steps, "rows": len(sols[name])}
+    return out
+
+
+# -- 2. CommonRoad multi-body reference -----------------------------------------------------
+def bench_commonroad(repeats: int, dt_out: float = 1e-3) -> dict:
+    import numpy as np
+    from scipy.integrate import odeint
+    from vehiclemodels.init_mb import init_mb
+    from vehiclemodels.parameters_vehicle2 import parameters_vehicle2
+    from vehiclemodels.vehicle_dynamics_mb import vehicle_dynamics_mb
+
+    p = parameters_vehicle2()
+    x0 = init_mb([0.0, 0.0, 0.0, SPEED_MPS, 0.0, 0.0, 0.0], p)
+    t = np.linspace(0.0, DURATION_S, int(round(DURATION_S / dt_out)) + 1)
+    w = math.pi / 3.0
+    calls = [0]
+
+    def rhs(x, ti):
+        calls[0] += 1
+        steer_rate = 0.1 * w * math.cos(w * ti)  # d/dt of 0.1 sin(pi t / 3)
+        accel = 1.0 * (SPEED_MPS - x[3])          # hold 15 m/s
+        return vehicle_dynamics_mb(x, [steer_rate, accel], p)
+
+    def run():
+        calls[0] = 0
+        return odeint(rhs, x0, t)
+
+    best, med, X = timed(run, repeats)
+    return {"best_s": best, "median_s": med, "rtf_best": DURATION_S / best, "rhs_calls": calls[0],
+            "outputs": len(t), "dt_out_s": dt_out, "final_vx": float(X[-1, 3]),
+            "peak_yaw_rate": float(np.max(np.abs(X[:, 5]))), "peak_steer": float(np.max(X[:, 2]))}
+
+
+# -- 3. a user's Python controller ------------------------------------------------------------
+class PythonEqualTorquePI:
+    """What a user writes: both rear motors get one torque from a PI loop on the speed."""
+
+    name = "python-equal-torque-pi"
+
+    def __init__(self, kp_Nm_per_mps: float = 200.0, ki_Nm_per_m: float = 400.0):
+        self.kp, self.ki = kp_Nm_per_mps, ki_Nm_per_m
+
+    def reset(self, *, vehicle, sample_time_s, trim_torque_Nm):
+        self.ts, self.integral, self.trim = sample_time_s, 0.0, trim_torque_Nm
+
+    def step(self, m):
+        err = m.vx_target_mps - m.vx_mps
+        self.integral += err * self.ts
+        torque = self.trim + self.kp * err + self.ki * self.integral
+        return torque, torque
+
+
+def bench_python_controller(repeats: int) -> dict:
+    from evdiff.parameters.vehicle import load_vehicle
+    from evdiff.simulation import Simulation
+
+    vehicle = load_vehicle("fsae-ev")
+    scen = paper_sine()
+    Simulation(vehicle, PythonEqualTorquePI(), scen).solve()
+    best, med, sol = timed(lambda: Simulation(vehicle, PythonEqualTorquePI(), scen).solve(), repeats)
+    # the built-in equal-torque controller through the same Python loop, for comparison
+    from evdiff.controllers.controller import make_controller
+
+    bbest, _, _ = timed(lambda: Simulation(vehicle, make_controller("equal-torque"), scen, compiled=False).solve(),
+                        max(1, repeats // 2))
+    return {"best_s": best, "median_s": med, "rtf_best": DURATION_S / best, "rtf_median": DURATION_S / med,
+            "stable": sol.stable, "builtin_python_path_best_s": bbest}
+
+
+# -- 4. cold start of a new process ---------------------------------------------------------------
+CHILD = r"""
+import time
+t0 = time.perf_counter()
+from evdiff.scenarios import sine
+from evdiff.simulation import simulate
+sol = simulate("fsae-ev", "side-slip-pid", sine(0.1, frequency_Hz=1/6, speed_mps=15.0, onset_s=0.0, duration_s=15.0))
+print(f"{time.perf_counter() - t0:.4f} {sol.stable}")
+"""
+
+
+def bench_cold_start(repeats: int) -> dict:
+    walls, inner = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        res = subprocess.run([sys.executable, "-c", CHILD], capture_output=True, text=True, check=True)
+        walls.append(time.perf_counter() - t0)
+        inner.append(float(res.stdout.split()[0]))
+    return {"best_s": min(walls), "median_s": statistics.median(walls), "worst_s": max(walls),
+            "in_process_median_s": statistics.median(inner)}
+
+
+# -- 5. sweep throughput ---------------------------------------------------------------------
+def sweep_spec(quick: bool) -> dict:
+    amps = [0.03, 0.05, 0.07, 0.09] if quick else [0.03, 0.05, 0.07, 0.09, 0.11]
+    speeds = [12.0, 15.0, 18.0] if quick else [12.0, 14.0, 16.0, 18.0]
+    return {"name": "benchmark", "vehicle": "fsae-ev", "controllers": ["equal-torque", "ackermann", "side-slip-pid"],
+            "scenario": {"kind": "sine", "amplitude_rad": 0.1, "frequency_Hz": 1.0 / 6.0, "onset_s": 0.0,
+                         "speed_mps": SPEED_MPS, "duration_s": DURATION_S},
+            "grid": {"scenario.amplitude_rad": amps, "scenario.speed_mps": speeds}}
+
+
+def bench_sweeps(quick: bool, repeats: int, dask: bool) -> dict:
+    from evdiff.sweeps import DaskExecutor, ProcessExecutor, SerialExecutor, Sweep
+
+    sw = Sweep(sweep_spec(quick))
+    n = len(sw.runs)
+    tmp = Path(tempfile.mkdtemp(prefix="evdiff-bench-"))
+    results = {"runs": n}
+    counter = [0]
+
+    def one(ex) -> float:
+        counter[0] += 1
+        d = tmp / f"run{counter[0]}"
+        t0 = time.perf_counter()
+        df = sw.run(d, executor=ex, progress=False)
+        dt = time.perf_counter() - t0
+        assert len(df) == n and sw.summary.computed == n
+        results.setdefault("stable_runs", int(df["stable"].sum()))
+        results.setdefault("sim_seconds", float(df["wall_time_s"].sum()))
+        shutil.rmtree(d, ignore_errors=True)
+        return dt
+
+    def measure(label, make, warm):
+        t0 = time.perf_counter()
+        ex = make()
+        ex.start()
+        warm(ex)
+        startup = time.perf_counter() - t0
+        try:
+            times = [one(ex) for _ in range(repeats)]
+            described = ex.describe()
+        finally:
+            ex.close()
+        best = min(times)
+        results[label] = {"best_s": best, "median_s": statistics.median(times), "runs_per_s": n / best,
+                          "startup_s": startup, "cold_runs_per_s": n / (startup + times[0]),
+                          "executor": described}
+
+    def warm_serial(ex):
+        from evdiff.sweeps.runner import warm_up
+
+        warm_up()
+
+    try:
+        measure("serial", SerialExecutor, warm_serial)
+        measure("proc1", lambda: ProcessExecutor(1), lambda ex: ex.warm())
+        measure("proc2", lambda: ProcessExecutor(2), lambda ex: ex.warm())
+        if dask:
+            measure("dask2", lambda: DaskExecutor(workers=2), lambda ex: None)  # warms on start
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return results
+
+
+# -- report ---------------------------------------------------------------------------------
+def report(res: dict, args) -> str:
+    import numba
+    import numpy
+    import scipy
+
+    import evdiff
+
+    single, cr, py, cold, sw = res["single"], res["commonroad"], res["python"], res["cold"], res["sweeps"]
+    paper = single["side-slip-pid"]
+    lines = []
+    add = lines.append
+    add("# evdiff benchmarks")
+    add("")
+    add(f"- date: {res['date']}")
+    add(f"- machine: {n_cpus()} CPUs ({os.cpu_count()} online), {cpu_model()}, {platform.system()} {platform.release()}")
+    add(f"- load average at start: {res['load']}")
+    add(f"- Python {platform.python_version()}, evdiff {evdiff.__version__}, numpy {numpy.__version__}, "
+        f"numba {numba.__version__}, scipy {scipy.__version__}")
+    add(f"- command: `python benchmarks/run_benchmarks.py{' ' + ' '.join(args) if args else ''}` "
+        f"(total {res['total_s']:.0f} s)")
+    add("")
+    add("## 1. One run: 15 s sine steer 0.1 sin(pi t/3) rad at 15 m/s, controller at 1 kHz")
+    add("")
+    add(f"Compiled closed loop, Heun at 1 ms, every sample logged; best / median of {res['repeats']} runs.")
+    add("`solve` times `Simulation.solve()` alone, `simulate` also builds the simulation "
+        "(tyre file, gain schedule).")
+    add("")
+    add("| controller | solve best (ms) | solve median (ms) | simulate median (ms) | real time x (best) | target <= 30 ms |")
+    add("|---|---|---|---|---|---|")
+    for name, r in single.items():
+        add(f"| {name} | {1e3 * r['best_s']:.1f} | {1e3 * r['median_s']:.1f} | {1e3 * r['full_median_s']:.1f} | "
+            f"{r['rtf_best']:.0f} | {verdict(r['best_s'] <= 0.030)} |")
+    add("")
+    add("## 2. CommonRoad multi-body model with scipy odeint, same manoeuvre")
+    add("")
+    add(f"`vehicle_dynamics_mb`, `parameters_vehicle2()`, `init_mb` at 15 m/s; inputs: steering velocity "
+        f"0.1 (pi/3) cos(pi t/3) rad/s and a speed hold 1.0 (15 - vx) m/s^2; odeint (LSODA, default tolerances), "
+        f"outputs every {1e3 * cr['dt_out_s']:g} ms ({cr['outputs']} points), {cr['rhs_calls']} right-hand-side calls; "
+        f"peak yaw rate {cr['peak_yaw_rate']:.3f} rad/s, final speed {cr['final_vx']:.2f} m/s.")
+    add("")
+    add("| | best (s) | median (s) | real time x |")
+    add("|---|---|---|---|")
+    add(f"| CommonRoad MB + odeint | {cr['best_s']:.3f} | {cr['median_s']:.3f} | {cr['rtf_best']:.1f} |")
+    add("")
+    add("| evdiff controller | CommonRoad / evdiff (best / best) | target >= 40x |")
+    add("|---|---|---|")
+    for name, r in single.items():
+        ratio = cr["best_s"] / r["best_s"]
+        add(f"| {name} | {ratio:.1f}x | {verdict(ratio >= 40)} |")
+    add("")
+    add("## 3. A user's controller in plain Python (Python path)")
+    add("")
+    add("An equal-torque PI speed loop class (`reset`/`step`), same 15 s run; the plant stays compiled, "
+        "the controller is called from Python once per 1 ms sample.")
+    add("")
+    add("| | best (ms) | median (ms) | real time x (median) | target >= 50x |")
+    add("|---|---|---|---|---|")
+    add(f"| user Python controller | {1e3 * py['best_s']:.0f} | {1e3 * py['median_s']:.0f} | {py['rtf_median']:.0f} | "
+        f"{verdict(py['rtf_median'] >= 50)} |")
+    add(f"| built-in equal-torque through the Python path | {1e3 * py['builtin_python_path_best_s']:.0f} | | | |")
+    add("")
+    add("## 4. Disk cache: a new process to the end of its first run")
+    add("")
+    add(f"`python -c 'simulate(...)'` of the 15 s run in a subprocess, interpreter start included, "
+        f"{res['cold_repeats']} times.")
+    add("")
+    add("| best (s) | median (s) | worst (s) | in-process part, median (s) | target <= 3 s |")
+    add("|---|---|---|---|---|")
+    add(f"| {cold['best_s']:.2f} | {cold['median_s']:.2f} | {cold['worst_s']:.2f} | {cold['in_process_median_s']:.2f} | "
+        f"{verdict(cold['median_s'] <= 3.0)} |")
+    add("")
+    add("## 5. Sweep throughput")
+    add("")
+    add(f"{sw['runs']} runs: 15 s sine steers (grid of amplitude x speed) x 3 controllers, "
+        f"{sw['stable_runs']} stable; {sw['sim_seconds']:.1f} s of run time in all. Each executor started and "
+        f"warmed first, then the sweep timed into a fresh directory (best of {res['sweep_repeats']}); "
+        f"'cold' adds the start-up. Results written to Parquet as chunks finish, in every case.")
+    add("")
+    add("| executor | best (s) | runs/s | start-up (s) | cold runs/s |")
+    add("|---|---|---|---|---|")
+    for key in ("serial", "proc1", "proc2", "dask2"):
+        if key in sw:
+            r = sw[key]
+            add(f"| {r['executor']} | {r['best_s']:.2f} | {r['runs_per_s']:.1f} | {r['startup_s']:.2f} | "
+                f"{r['cold_runs_per_s']:.1f} |")
+    add("")
+    r21 = sw["proc2"]["runs_per_s"] / sw["proc1"]["runs_per_s"]
+    add("| ratio | value | target | |")
+    add("|---|---|---|---|")
+    add(f"| 2 processes / 1 process | {r21:.2f} | >= 1.6 | {verdict(r21 >= 1.6)} |")
+    if "dask2" in sw:
+        rd = sw["dask2"]["runs_per_s"] / sw["proc2"]["runs_per_s"]
+        add(f"| Dask LocalCluster (2) / 2 processes | {rd:.2f} | >= 0.75 | {verdict(rd >= 0.75)} |")
+    add("")
+    add("## Summary")
+    add("")
+    add("| target | measured | |")
+    add("|---|---|---|")
+    add(f"| one run <= 30 ms (side-slip-pid, best) | {1e3 * paper['best_s']:.1f} ms | {verdict(paper['best_s'] <= 0.03)} |")
+    ratio = cr["best_s"] / paper["best_s"]
+    add(f"| >= 40x CommonRoad MB + odeint (side-slip-pid) | {ratio:.1f}x | {verdict(ratio >= 40)} |")
+    add(f"| Python controller >= 50x real time | {py['rtf_median']:.0f}x | {verdict(py['rtf_median'] >= 50)} |")
+    add(f"| new process to first run <= 3 s | {cold['median_s']:.2f} s | {verdict(cold['median_s'] <= 3)} |")
+    add(f"| 2 proc / 1 proc >= 1.6 | {r21:.2f} | {verdict(r21 >= 1.6)} |")
+    if "dask2" in sw:
+        add(f"| Dask / 2 proc >= 0.75 | {rd:.2f} | {verdict(rd >= 0.75)} |")
+    add("")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats and a smaller sweep")
+    ap.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster")
+    ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md", help="where to write the markdown report")
+    args = ap.parse_args(argv)
+    raw_args = sys.argv[1:] if argv is None else list(argv)
+
+    t0 = time.perf_counter()
+    repeats = 7 if args.quick else 21
+    res = {"date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+           "load": " ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "n/a",
+           "repeats": repeats}
+    print("1/5 evdiff single run ...", flush=True)
+    res["single"] = bench_single(repeats)
+    print("2/5 CommonRoad multi-body + odeint ...", flush=True)
+    res["commonroad"] = bench_commonroad(2 if args.quick else 3)
+    print("3/5 Python controller ...", flush=True)
+    res["python"] = bench_python_controller(3 if args.quick else 5)
+    print("4/5 new process to first run ...", flush=True)
+    res["cold_repeats"] = 3 if args.quick else 5
+    res["cold"] = bench_cold_start(res["cold_repeats"])
+    print("5/5 sweep throughput ...", flush=True)
+    res["sweep_repeats"] = 2 if args.quick else 3
+    res["sweeps"] = bench_sweeps(args.quick, res["sweep_repeats"], dask=not args.no_dask)
+    res["total_s"] = time.perf_counter() - t0
+    text = report(res, raw_args)
+    print()
+    print(text)
+    args.out.write_text(text)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,249 @@
+"""Where the chunks of a sweep run: in this process, in local worker processes, or on a
+Dask distributed cluster.
+
+An executor runs ``fn(*args)`` tasks and hands back results as they complete::
+
+    with ProcessExecutor(workers=2) as ex:
+        for key, result in ex.run_tasks(fn, {key: args, ...}):
+            ...
+
+Each task of a sweep is a *chunk* of runs (:func:`evdiff.sweeps.runner.run_chunk`), so
+the per-task cost (pickling, scheduling, a Parquet write in the parent) is paid once per
+chunk, not once per run. A task that raises is yielded with its exception as the result.
+
+- :class:`SerialExecutor`: this process, one chunk after another (debugging, tiny sweeps).
+- :class:`ProcessExecutor`: a ``concurrent.futures.ProcessPoolExecutor``. Workers are
+  forked from a *forkserver* that has already imported evdiff and loaded the compiled
+  closed loop (``evdiff.sweeps._preload``), so a new pool starts its first run at full
+  speed; the forkserver is started once per Python process and reused by later pools.
+- :class:`DaskExecutor`: a ``distributed.Client`` on an existing scheduler (``address``)
+  or on a ``LocalCluster`` it starts on 127.0.0.1 (``workers`` processes, one thread
+  each, no dashboard). Workers must have evdiff installed; they warm up once when the
+  executor starts.
+
+Executors are reusable context managers: enter once, run several sweeps.
+
+From a script, start a sweep under ``if __name__ == "__main__":``: worker processes
+(forkserver, spawn, or a Dask LocalCluster's) import the main module, as with any use of
+``multiprocessing``. The ``evdiff`` command line and notebooks need nothing.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+
+def default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class Executor:
+    """Base class: a context manager with ``run_tasks``."""
+
+    name = "executor"
+    workers = 1
+
+    def __enter__(self):
+        self.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def start(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+    def run_tasks(self, fn, tasks: dict):
+        """Yield ``(key, result_or_exception)`` as the tasks ``fn(*tasks[key])`` finish."""
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        return f"{self.name} ({self.workers} worker{'s' if self.workers != 1 else ''})"
+
+
+class SerialExecutor(Executor):
+    name = "serial"
+
+    def run_tasks(self, fn, tasks):
+        for key, args in tasks.items():
+            try:
+                res = fn(*args)
+            except Exception as exc:  # noqa: BLE001
+                res = exc
+            yield key, res
+
+
+def _mp_context(method: str | None):
+    methods = multiprocessing.get_all_start_methods()
+    if method is None:
+        method = "forkserver" if "forkserver" in methods else "spawn"
+    ctx = multiprocessing.get_context(method)
+    if method == "forkserver":
+        # no-op if this process's forkserver already runs (it keeps its first preload)
+        ctx.set_forkserver_preload(["evdiff.sweeps._preload"])
+    return ctx
+
+
+class ProcessExecutor(Executor):
+    """Local worker processes (``workers`` default: the CPUs this process may use).
+
+    ``start_method``: 'forkserver' (default where available), 'spawn' or 'fork'.
+    """
+
+    name = "processes"
+
+    def __init__(self, workers: int | None = None, start_method: str | None = None):
+        self.workers = int(workers) if workers else default_workers()
+        if self.workers < 1:
+            raise ValueError("workers must be >= 1")
+        self.start_method = start_method
+        self._pool: ProcessPoolExecutor | None = None
+
+    def start(self):
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_mp_context(self.start_method))
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def warm(self) -> None:
+        """Start every worker and have it load the compiled code (blocks until done)."""
+        from evdiff.sweeps.runner import warm_up
+
+        self.start()
+        futs = [self._pool.submit(warm_up) for _ in range(self.workers)]
+        for f in futs:
+            f.result()
+
+    def run_tasks(self, fn, tasks):
+        from concurrent.futures.process import BrokenProcessPool
+
+        self.start()
+        pending = {self._pool.submit(fn, *args): key for key, args in tasks.items()}
+        try:
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for f in done:
+                    key = pending.pop(f)
+                    exc = f.exception()
+                    if isinstance(exc, BrokenProcessPool):
+                        raise RuntimeError(
+                            "a worker process died (killed, out of memory, crashed, or - from a script - the "
+                            "sweep was not started under `if __name__ == \"__main__\":`); the chunks finished "
+                            "so far are saved, re-run the same command to resume") from exc
+                    yield key, (exc if exc is not None else f.result())
+        finally:
+            for f in pending:
+                f.cancel()
+            if pending:  # interrupted: do not leave the remaining chunks running
+                self.close()
+
+
+def local_cluster(n_workers: int):
+    """A ``distributed.LocalCluster`` of ``n_workers`` processes with one thread each, on
+    127.0.0.1 only, without the dashboard. (The scheduler's small HTTP server, which it
+    starts even without a dashboard, goes to a free loopback port instead of 8787, so
+    several clusters can run side by side.)"""
+    from distributed import LocalCluster
+
+    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                        dashboard_address=None,
+                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
+
+
+class DaskExecutor(Executor):
+    """Dask distributed: ``address`` of a running scheduler, an existing ``client``, or
+    neither to start a ``LocalCluster`` of ``workers`` processes on 127.0.0.1."""
+
+    name = "dask"
+
+    def __init__(self, address: str | None = None, workers: int | None = None, client=None,
+                 warm: bool = True):
+        self.address, self._client, self._own = address, client, client is None
+        self.workers = int(workers) if workers else (None if address or client else default_workers())
+        self._cluster = None
+        self._warm = warm
+
+    @property
+    def client(self):
+        self.start()
+        return self._client
+
+    def start(self):
+        if self._client is not None:
+            return
+        from distributed import Client
+
+        if self.address:
+            self._client = Client(self.address, set_as_default=False)
+        else:
+            self._cluster = local_cluster(self.workers)
+            self._client = Client(self._cluster, set_as_default=False)
+        if self._warm:
+            from evdiff.sweeps.runner import warm_up
+
+            self._client.run(warm_up)
+        self.workers = len(self._client.scheduler_info().get("workers", {})) or self.workers
+
+    def close(self):
+        if self._own and self._client is not None:
+            self._client.close()
+            self._client = None
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+    def describe(self) -> str:
+        where = self.address or ("LocalCluster on 127.0.0.1" if self._cluster is not None else "client")
+        return f"dask ({where}, {self.workers} workers)"
+
+    def run_tasks(self, fn, tasks):
+        from distributed import as_completed
+
+        client = self.client
+        futures = {}
+        for key, args in tasks.items():
+            futures[client.submit(fn, *args, pure=False, key=f"evdiff-chunk-{key}-{os.urandom(4).hex()}")] = key
+        ac = as_completed(list(futures), loop=client.loop)
+        try:
+            for f in ac:
+                key = futures.pop(f)
+                try:
+                    res = f.result()
+                except Exception as exc:  # noqa: BLE001 - a chunk that failed on the cluster
+                    res = exc
+                f.release()
+                yield key, res
+        finally:
+            if futures:
+                client.cancel(list(futures))
+
+
+def make_executor(executor="processes", workers: int | None = None, scheduler: str | None = None) -> Executor:
+    """An executor by name ('processes', 'dask', 'serial'), or the given object."""
+    if isinstance(executor, Executor):
+        return executor
+    if executor == "processes":
+        if scheduler:
+            raise ValueError("--scheduler is for the dask executor")
+        return ProcessExecutor(workers)
+    if executor == "dask":
+        return DaskExecutor(address=scheduler, workers=workers)
+    if executor == "serial":
+        return SerialExecutor()
+    raise ValueError(f"unknown executor '{executor}' (processes, dask or serial)")
+
+
+__all__ = ["DaskExecutor", "Executor", "ProcessExecutor", "SerialExecutor", "default_workers", "local_cluster",
+           "make_executor"]

@@ -1,0 +1,124 @@
+"""One run of a sweep: from its inputs to one result row, and a chunk of runs.
+
+This is what the worker processes execute, so it imports only what a run needs and keeps
+per-process caches (the validated base vehicle of each sweep context).
+
+Logging: the metrics (E34-E36: integrals of |beta| and |r* - r| over the window, the
+energies over the whole run) need every controller sample, so runs log every sample
+(``log_every=1``, which costs no extra right-hand side evaluations; see
+``simulation.kernels.advance``) and go straight from the log array to
+:func:`~evdiff.metrics.compute_metrics`, never through ``to_pandas``. The metrics are
+therefore exactly those of the same run made by :func:`evdiff.simulation.simulate`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import time
+
+# Parquet type of every column a successful run fills ('float', 'bool', 'string', 'int');
+# a failed run has stable False, cause 'error', its error text and null metrics. Metrics not listed here (a newer
+# compute_metrics) are still stored, with a type inferred from their values.
+BASE_COLUMNS = {"run_id": "string", "run_index": "int", "controller": "string", "sample": "int"}
+METRIC_COLUMNS = {
+    "e_beta": "float", "e_r": "float", "window_start_s": "float", "window_end_s": "float",
+    "window_complete": "bool", "stable": "bool", "cause": "string", "t_loss": "float",
+    "peak_abs_beta": "float", "peak_abs_yaw_rate_error": "float", "peak_inner_slip_ratio": "float",
+    "min_vx": "float", "peak_abs_torque_difference": "float",
+    "energy_drawn_rl_J": "float", "energy_regen_rl_J": "float",
+    "energy_drawn_rr_J": "float", "energy_regen_rr_J": "float",
+}
+TAIL_COLUMNS = {"rk_steps": "int", "wall_time_s": "float", "error": "string"}
+
+_VEHICLES: dict = {}
+
+
+def _base_vehicle(context: dict):
+    from evdiff.parameters.vehicle import validate_vehicle
+
+    key = context["id"]
+    v = _VEHICLES.get(key)
+    if v is None:
+        if len(_VEHICLES) > 32:
+            _VEHICLES.clear()
+        v = _VEHICLES[key] = validate_vehicle(dict(context["vehicle"]), origin="sweep vehicle")
+    return v
+
+
+def _make_controller(name: str, settings: dict):
+    if ":" in name:  # a user's class, "package.module:Class"
+        mod, _, attr = name.partition(":")
+        obj = importlib.import_module(mod)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+        return obj(**settings)
+    from evdiff.controllers.controller import make_controller
+
+    return make_controller(name, **settings)
+
+
+def build_simulation(context: dict, run: dict):
+    """The :class:`~evdiff.simulation.Simulation` of one run (raises if an input is refused)."""
+    from evdiff.scenarios.scenario import scenario_from_dict
+    from evdiff.simulation.simulation import Simulation, StabilityLimits
+
+    veh, ctrl, scen = {}, {}, {}
+    for key, value in run["params"].items():
+        prefix, rest = key.split(".", 1)
+        {"vehicle": veh, "controller": ctrl, "scenario": scen}[prefix][rest] = value
+    vehicle = _base_vehicle(context)
+    if veh:
+        vehicle = vehicle.replace(**veh)
+    controller = _make_controller(run["controller"], ctrl)
+    scenario = scenario_from_dict({**context["scenario"], **scen}, origin="scenario")
+    opts = context["simulation"]
+    limits = StabilityLimits(**opts["limits"]) if opts.get("limits") else None
+    return Simulation(vehicle, controller, scenario, sample_time_s=opts.get("sample_time_s"),
+                      max_step_s=opts.get("max_step_s"), method=opts.get("method", "rk2"),
+                      limits=limits, log_every=1)
+
+
+def run_one(context: dict, run: dict) -> dict:
+    """Run one sweep run; returns its row. An exception becomes the row's ``error``
+    ("Type: message") and leaves the metrics empty: a failing run never stops a sweep."""
+    from evdiff.metrics import compute_metrics
+
+    t0 = time.perf_counter()
+    row = {"run_id": run["run_id"], "run_index": run["run_index"], "controller": run["controller"],
+           "sample": run["sample"], **run["params"]}
+    try:
+        sol = build_simulation(context, run).solve()
+        row.update(compute_metrics(sol))
+        row["rk_steps"] = int(sol.rk4_steps)
+        row["error"] = None
+    except Exception as exc:  # noqa: BLE001 - recorded, by design
+        msg = str(exc).strip() or repr(exc)
+        row["error"] = f"{type(exc).__name__}: {msg}"
+        # a failed run did not stay stable; its metrics stay empty (null)
+        row.update(stable=False, cause="error", window_complete=False, rk_steps=0)
+    row["wall_time_s"] = time.perf_counter() - t0
+    return row
+
+
+def run_chunk(context: dict, runs: list[dict]) -> list[dict]:
+    """Run a chunk of runs one after the other (one executor task)."""
+    return [run_one(context, r) for r in runs]
+
+
+def warm_up() -> float:
+    """Load (or compile) the compiled closed loop of every built-in controller with a
+    few-millisecond run, so the first real run is at full speed. Returns the seconds."""
+    from evdiff.controllers.controller import BUILTIN
+    from evdiff.scenarios.scenario import step
+    from evdiff.simulation.simulation import Simulation
+
+    t0 = time.perf_counter()
+    scen = step(0.01, onset_s=0.0, duration_s=0.005)
+    for name in BUILTIN:
+        Simulation("fsae-ev", name, scen).solve()
+    return time.perf_counter() - t0
+
+
+def worker_id() -> str:
+    return f"{os.uname().nodename}:{os.getpid()}" if hasattr(os, "uname") else str(os.getpid())

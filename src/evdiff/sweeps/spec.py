@@ -1,0 +1,448 @@
+"""What a sweep runs: a :class:`SweepSpec`, loaded from YAML or built in Python, and its
+expansion into runs.
+
+A spec names a vehicle, the controllers, a base scenario and the parameters to vary::
+
+    name: gain-tuning
+    vehicle: fsae-ev                 # preset name or YAML path (relative to the spec file)
+    controllers: [side-slip-pid]     # built-in names, or "package.module:Class"
+    scenario: step-0.1               # built-in name, YAML path, or a mapping of Scenario fields
+    fixed:                           # applied to every run
+      vehicle.tyre.road_friction_scale: 0.8
+    grid:                            # full cross product
+      controller.side_slip.kp: [0.1, 0.3, 0.5]
+      scenario.amplitude_rad: [0.08, 0.1, 0.12]
+    monte_carlo:                     # `samples` draws per grid point, reproducible by seed
+      samples: 50
+      seed: 1
+      parameters:
+        vehicle.chassis.mass_kg: {dist: normal, mean: 318, std: 10}
+        vehicle.tyre.road_friction_scale: {dist: uniform, low: 0.5, high: 1.0}
+    simulation: {method: rk2}        # Simulation options: sample_time_s, max_step_s, method, limits
+    chunk_size: 16                   # runs per task (default: automatic)
+
+Parameter names carry a prefix: ``vehicle.`` + a dotted path of the vehicle file
+(``vehicle.chassis.mass_kg``, ``vehicle.tyre.road_friction_scale``), ``controller.`` + a
+controller setting (``controller.side_slip.kp``, ``controller.speed.kp_Nm_per_mps``; a
+name without its section, ``controller.kp``, is completed when it is unique) or
+``scenario.`` + a :class:`~evdiff.scenarios.Scenario` field (``scenario.speed_mps``).
+Names are checked when the spec is loaded; values are checked by each run, so a value the
+vehicle or scenario refuses makes that run fail (its error is recorded) and not the sweep.
+
+Every run gets a stable id, a hash of everything that determines it (vehicle data,
+controller, scenario, parameter values, simulation options, Monte-Carlo sample index), so
+a re-run of the same spec finds the runs already done. Monte-Carlo draws are made per
+sample and per parameter from ``SeedSequence(seed, spawn_key=(sample, crc32(name)))``:
+raising ``samples`` keeps the earlier samples (and their ids), and adding a parameter does
+not change the draws of the others.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import zlib
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from evdiff.errors import EvdiffInputError, SweepSpecError
+
+PREFIXES = ("vehicle.", "controller.", "scenario.")
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Distribution(_Model):
+    """One Monte-Carlo parameter: ``normal`` (mean, std, optionally truncated to
+    [low, high] by redrawing), ``uniform`` (low, high), ``loguniform`` (low, high > 0) or
+    ``choice`` (values, equally likely)."""
+
+    dist: Literal["normal", "uniform", "loguniform", "choice"]
+    mean: float | None = None
+    std: float | None = Field(default=None, gt=0)
+    low: float | None = None
+    high: float | None = None
+    values: list[Any] | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        need = {"normal": ("mean", "std"), "uniform": ("low", "high"), "loguniform": ("low", "high"),
+                "choice": ("values",)}[self.dist]
+        allowed = set(need) | ({"low", "high"} if self.dist == "normal" else set())
+        for name in ("mean", "std", "low", "high", "values"):
+            given = getattr(self, name) is not None
+            if name in need and not given:
+                raise ValueError(f"a '{self.dist}' distribution needs '{name}'")
+            if given and name not in allowed:
+                raise ValueError(f"'{name}' does not belong to a '{self.dist}' distribution "
+                                 f"(it takes {', '.join(sorted(allowed))})")
+        for name in ("mean", "std", "low", "high"):
+            v = getattr(self, name)
+            if v is not None and not math.isfinite(v):
+                raise ValueError(f"'{name}' must be finite, got {v}")
+        if self.low is not None and self.high is not None and not self.low < self.high:
+            raise ValueError(f"low ({self.low}) must be smaller than high ({self.high})")
+        if self.dist == "loguniform" and self.low <= 0:
+            raise ValueError(f"a loguniform distribution needs low > 0, got {self.low}")
+        if self.dist == "choice" and not self.values:
+            raise ValueError("a 'choice' distribution needs a non-empty list of values")
+        if self.dist == "normal" and self.low is not None and self.high is not None:
+            # redrawing must terminate: refuse bounds that hold almost no probability
+            from scipy.stats import norm
+
+            mass = norm.cdf(self.high, self.mean, self.std) - norm.cdf(self.low, self.mean, self.std)
+            if mass < 1e-3:
+                raise ValueError(f"the bounds [{self.low}, {self.high}] hold only {mass:.1e} of the "
+                                 f"normal's probability; widen them or move the mean")
+        return self
+
+    def draw(self, rng: np.random.Generator):
+        if self.dist == "uniform":
+            return float(rng.uniform(self.low, self.high))
+        if self.dist == "loguniform":
+            return float(math.exp(rng.uniform(math.log(self.low), math.log(self.high))))
+        if self.dist == "choice":
+            return self.values[int(rng.integers(len(self.values)))]
+        lo = -math.inf if self.low is None else self.low
+        hi = math.inf if self.high is None else self.high
+        while True:
+            v = float(rng.normal(self.mean, self.std))
+            if lo <= v <= hi:
+                return v
+
+
+class MonteCarlo(_Model):
+    samples: int = Field(gt=0, description="draws (per grid point, if there is a grid)")
+    seed: int = Field(ge=0, description="makes the draws reproducible")
+    parameters: dict[str, Distribution] = Field(min_length=1)
+
+
+class SimulationOptions(_Model):
+    """Options handed to :class:`~evdiff.simulation.Simulation` for every run."""
+
+    sample_time_s: float | None = Field(default=None, gt=0)
+    max_step_s: float | None = Field(default=None, gt=0)
+    method: Literal["rk2", "rk4"] = "rk2"
+    limits: dict[str, float] | None = Field(default=None, description="StabilityLimits fields")
+
+    @field_validator("limits")
+    @classmethod
+    def _limits(cls, v):
+        if v is not None:
+            from dataclasses import fields
+
+            from evdiff.simulation.simulation import StabilityLimits
+
+            known = {f.name for f in fields(StabilityLimits)}
+            bad = sorted(set(v) - known)
+            if bad:
+                raise ValueError(f"unknown stability limit(s) {', '.join(bad)} (known: {', '.join(sorted(known))})")
+        return v
+
+
+class SweepSpec(_Model):
+    """A sweep: see the module docstring for the format."""
+
+    name: str = "sweep"
+    vehicle: str = "fsae-ev"
+    controllers: list[str] = Field(default_factory=lambda: ["side-slip-pid"], min_length=1)
+    scenario: str | dict[str, Any] = "step-0.1"
+    fixed: dict[str, Any] = Field(default_factory=dict)
+    grid: dict[str, list[Any]] = Field(default_factory=dict)
+    monte_carlo: MonteCarlo | None = None
+    simulation: SimulationOptions = Field(default_factory=SimulationOptions)
+    chunk_size: int | None = Field(default=None, gt=0)
+    base_dir: str | None = Field(default=None, description="folder relative paths are taken from (set by the loader)")
+
+    @field_validator("controllers", mode="before")
+    @classmethod
+    def _one_controller(cls, v):
+        return [v] if isinstance(v, str) else v
+
+    @field_validator("grid")
+    @classmethod
+    def _grid_values(cls, v):
+        for key, values in v.items():
+            if not values:
+                raise ValueError(f"grid parameter '{key}' has no values")
+        return v
+
+    # -- derived ------------------------------------------------------------------------
+    def parameter_names(self) -> list[str]:
+        """Every varied or fixed parameter, in the order of the spec."""
+        names = list(self.fixed)
+        names += [k for k in self.grid if k not in names]
+        if self.monte_carlo:
+            names += [k for k in self.monte_carlo.parameters if k not in names]
+        return names
+
+    @property
+    def n_runs(self) -> int:
+        n = len(self.controllers) * (self.monte_carlo.samples if self.monte_carlo else 1)
+        for values in self.grid.values():
+            n *= len(values)
+        return n
+
+
+# -- loading ------------------------------------------------------------------------------
+def _line_of(root, loc) -> int | None:
+    line = None
+    node = root
+    for key in loc:
+        if isinstance(node, yaml.MappingNode):
+            for knode, vnode in node.value:
+                if knode.value == str(key):
+                    line, node = knode.start_mark.line + 1, vnode
+                    break
+            else:
+                break
+        elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
+            node = node.value[key]
+            line = node.start_mark.line + 1
+        else:
+            break
+    return line
+
+
+def _where(origin: str, root, loc) -> str:
+    line = _line_of(root, loc)
+    return f"{origin}, line {line}" if line else origin
+
+
+def load_spec(path: str | Path) -> "ResolvedSpec":
+    """Load and check a sweep spec file; errors (:class:`SweepSpecError`) name the file,
+    the field and its line."""
+    p = Path(path)
+    if not p.is_file():
+        raise SweepSpecError(f"{path}: no such sweep spec file")
+    text = p.read_text()
+    try:
+        root = yaml.compose(text)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f", line {mark.line + 1}" if mark else ""
+        raise SweepSpecError(f"{p}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+    if isinstance(data, dict):
+        data.setdefault("base_dir", str(p.parent.resolve()))
+    return resolve_spec(data, origin=str(p), root=root)
+
+
+def resolve_spec(data, origin: str = "<sweep spec>", root=None) -> "ResolvedSpec":
+    """Validate a mapping (or a :class:`SweepSpec`) into a :class:`ResolvedSpec`."""
+    if isinstance(data, SweepSpec):
+        spec = data
+    else:
+        if not isinstance(data, dict):
+            raise SweepSpecError(f"{origin}: a sweep spec must be a mapping, got {type(data).__name__}")
+        try:
+            spec = SweepSpec.model_validate(data)
+        except ValidationError as err:
+            msgs = []
+            for e in err.errors():
+                loc = tuple(e["loc"])
+                # pydantic reports the union member tried; drop it from the field path
+                loc = tuple(x for x in loc if x not in ("str", "dict[str,any]"))
+                field = ".".join(str(x) for x in loc) or "(top level)"
+                what = {"extra_forbidden": "unknown key", "missing": "missing value"}.get(e["type"], e["msg"])
+                what = what.removeprefix("Value error, ")
+                if e["type"] not in ("extra_forbidden", "missing") and "input" in e and not isinstance(e["input"], dict):
+                    what += f" (got {e['input']!r})"
+                msgs.append(f"{_where(origin, root, loc)}: field '{field}': {what}")
+            raise SweepSpecError("; ".join(dict.fromkeys(msgs))) from None
+    return ResolvedSpec(spec, origin=origin, root=root)
+
+
+# -- resolution -----------------------------------------------------------------------------
+def _norm(obj):
+    """Numbers compare by value in ids: 15 and 15.0 name the same run."""
+    if isinstance(obj, bool) or obj is None or isinstance(obj, str):
+        return obj
+    if isinstance(obj, (int, float, np.number)):
+        return float(obj)
+    if isinstance(obj, dict):
+        return {str(k): _norm(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_norm(v) for v in obj]
+    return obj
+
+
+def _stable_hash(obj) -> str:
+    text = json.dumps(_norm(obj), sort_keys=True, separators=(",", ":"), default=repr)
+    return hashlib.blake2b(text.encode(), digest_size=8).hexdigest()
+
+
+def _plain(v):
+    """Numpy scalars to Python values (for hashing, pickling and Parquet)."""
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+class ResolvedSpec:
+    """A checked spec: the vehicle loaded, parameter names completed, and the runs it
+    makes (:meth:`runs`). ``context`` is what every run shares (sent once per chunk)."""
+
+    def __init__(self, spec: SweepSpec, origin: str = "<sweep spec>", root=None):
+        from evdiff.controllers.controller import BUILTIN
+        from evdiff.parameters.vehicle import load_vehicle
+        from evdiff.scenarios.scenario import Scenario, load_scenario
+
+        self.spec, self.origin, self.root = spec, origin, root
+        base = Path(spec.base_dir) if spec.base_dir else Path.cwd()
+
+        def fail(loc, msg):
+            raise SweepSpecError(f"{_where(origin, root, loc)}: field '{'.'.join(map(str, loc))}': {msg}")
+
+        # vehicle: a preset name or a path relative to the spec file
+        vname = spec.vehicle
+        cand = base / vname
+        try:
+            self.vehicle = load_vehicle(cand if (cand.suffix and cand.exists()) else vname)
+        except EvdiffInputError as exc:
+            fail(("vehicle",), str(exc))
+
+        # controllers: built-in names or importable "module:Class"
+        for i, c in enumerate(spec.controllers):
+            if c not in BUILTIN and ":" not in c:
+                fail(("controllers", i), f"unknown controller '{c}' (built-in: {', '.join(BUILTIN)}; "
+                                         f"or give a Python class as 'package.module:Class')")
+        if len(set(spec.controllers)) != len(spec.controllers):
+            fail(("controllers",), "a controller is listed twice")
+
+        # base scenario
+        if isinstance(spec.scenario, dict):
+            try:
+                scen = Scenario.model_validate(spec.scenario)
+            except ValidationError as err:
+                e = err.errors()[0]
+                loc = ("scenario", *e["loc"])
+                what = {"extra_forbidden": "unknown key", "missing": "missing value"}.get(e["type"], e["msg"])
+                fail(loc, what.removeprefix("Value error, "))
+        else:
+            cand = base / spec.scenario
+            try:
+                scen = load_scenario(cand if (cand.suffix and cand.exists()) else spec.scenario)
+            except EvdiffInputError as exc:
+                fail(("scenario",), str(exc))
+        self.scenario = scen
+        self._scenario_fields = set(Scenario.model_fields) - {"name"}
+
+        # parameter names: check and complete
+        settings = self._controller_settings()
+        self.columns: dict[str, str] = {}  # name as written -> canonical column name
+        sections = [("fixed", spec.fixed), ("grid", spec.grid),
+                    ("monte_carlo", spec.monte_carlo.parameters if spec.monte_carlo else {})]
+        for section, params in sections:
+            for key in params:
+                loc = (section, "parameters", key) if section == "monte_carlo" else (section, key)
+                canon = self._canonical(key, settings, fail, loc)
+                twin = next((k for k, c in self.columns.items() if c == canon and k != key), None)
+                if twin is not None:
+                    fail(loc, f"'{key}' names the same parameter as '{twin}' ({canon})")
+                if key in self.columns and section != "fixed" and key in spec.fixed:
+                    fail(loc, f"'{key}' is both fixed and varied")
+                if section == "monte_carlo" and key in spec.grid:
+                    fail(loc, f"'{key}' is both on the grid and drawn by the Monte-Carlo")
+                self.columns[key] = canon
+        self.context = {
+            "vehicle": self.vehicle.model_dump(mode="json"),
+            "scenario": self.scenario.model_dump(mode="json"),
+            "simulation": spec.simulation.model_dump(mode="json"),
+        }
+        hashed = {**self.context, "vehicle": {k: v for k, v in self.context["vehicle"].items() if k != "base_dir"}}
+        self.context_id = _stable_hash(hashed)
+        self.context["id"] = self.context_id
+
+    def _controller_settings(self) -> set[str]:
+        from evdiff.controllers.controller import SideSlipPID
+
+        return set(SideSlipPID().settings(self.vehicle)) - {"sample_time_s"}
+
+    def _canonical(self, key: str, settings: set[str], fail, loc) -> str:
+        if not key.startswith(PREFIXES):
+            fail(loc, f"parameter '{key}' must start with one of {', '.join(PREFIXES)} "
+                      f"(e.g. vehicle.chassis.mass_kg, controller.side_slip.kp, scenario.amplitude_rad)")
+        prefix, rest = key.split(".", 1)
+        if prefix == "vehicle":
+            node = self.vehicle.model_dump()
+            for part in rest.split("."):
+                if not isinstance(node, dict) or part not in node:
+                    fail(loc, f"'{rest}' is not a vehicle parameter (e.g. chassis.mass_kg, tyre.road_friction_scale)")
+                node = node[part]
+            if isinstance(node, dict):
+                fail(loc, f"'{rest}' is a section of the vehicle file, not a parameter "
+                          f"(its parameters: {', '.join(node)})")
+            return key
+        if prefix == "scenario":
+            if rest not in self._scenario_fields:
+                fail(loc, f"'{rest}' is not a scenario field (fields: {', '.join(sorted(self._scenario_fields))})")
+            return key
+        # controller settings
+        if rest == "sample_time_s":
+            fail(loc, "the controller's sample time is a vehicle parameter: use vehicle.controllers.sample_time_s")
+        if all(":" in c for c in self.spec.controllers):
+            return key  # settings of a user's controller class: passed on as written
+        if rest in settings:
+            return key
+        matches = sorted(s for s in settings if s.split(".", 1)[-1] == rest)
+        if len(matches) == 1:
+            return f"controller.{matches[0]}"
+        if len(matches) > 1:
+            fail(loc, f"'{rest}' is ambiguous: give one of {', '.join('controller.' + m for m in matches)}")
+        fail(loc, f"'{rest}' is not a controller setting (settings: {', '.join(sorted(settings))})")
+
+    # -- runs -------------------------------------------------------------------------------
+    def runs(self) -> list[dict]:
+        """All runs of the spec, in order: grid points (cross product, first key
+        slowest), then Monte-Carlo samples, then controllers (fastest). Each is a dict
+        ``{run_id, run_index, controller, sample, params: {column: value}}``."""
+        spec = self.spec
+        fixed = {self.columns[k]: _plain(v) for k, v in spec.fixed.items()}
+        gkeys = list(spec.grid)
+        mc = spec.monte_carlo
+        runs = []
+        for point in itertools.product(*(spec.grid[k] for k in gkeys)):
+            gparams = {self.columns[k]: _plain(v) for k, v in zip(gkeys, point)}
+            samples = range(mc.samples) if mc else [None]
+            for s in samples:
+                params = dict(fixed)
+                params.update(gparams)
+                if mc:
+                    for name, d in mc.parameters.items():
+                        ss = np.random.SeedSequence(mc.seed, spawn_key=(s, zlib.crc32(name.encode())))
+                        params[self.columns[name]] = _plain(d.draw(np.random.default_rng(ss)))
+                for c in spec.controllers:
+                    rid = _stable_hash({"context": self.context_id, "controller": c,
+                                        "sample": s, "params": params})
+                    runs.append({"run_id": rid, "run_index": len(runs), "controller": c,
+                                 "sample": -1 if s is None else s, "params": params})
+        return runs
+
+    def column_types(self) -> dict[str, str]:
+        """Parquet type of each parameter column: 'float', 'bool' or 'string'."""
+        values: dict[str, list] = {}
+        for k, v in self.spec.fixed.items():
+            values.setdefault(self.columns[k], []).append(v)
+        for k, vs in self.spec.grid.items():
+            values.setdefault(self.columns[k], []).extend(vs)
+        if self.spec.monte_carlo:
+            for k, d in self.spec.monte_carlo.parameters.items():
+                values.setdefault(self.columns[k], []).extend(d.values if d.dist == "choice" else [0.0])
+        out = {}
+        for col, vs in values.items():
+            if all(isinstance(v, bool) for v in vs):
+                out[col] = "bool"
+            elif all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vs):
+                out[col] = "float"
+            else:
+                out[col] = "string"
+        return out
