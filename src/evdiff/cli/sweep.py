@@ -14,7 +14,7 @@ from evdiff.errors import EvdiffInputError
 
 ExecutorOpt = Annotated[str, typer.Option("--executor", help="processes (local worker processes), dask, or serial.")]
 SchedulerOpt = Annotated[Optional[str], typer.Option(
-    "--scheduler", help="Address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (with --executor dask); "
+    "--scheduler", help="Address of a running Dask scheduler, e.g. tcp://scheduler-host:8786 (with --executor dask); "
                         "without it a LocalCluster is started on 127.0.0.1.")]
 WorkersOpt = Annotated[Optional[int], typer.Option(
     "--workers", min=1, help="Worker processes (default: the CPUs available; a LocalCluster's size for dask).")]
