@@ -41,7 +41,7 @@ N_CPARAM_FIXED = 22
 N_CSTATE = 8
 
 
-@njit
+@njit(inline="always")
 def _interp(cp, n, x, col):
     """Linear interpolation in the speed schedule (column ``col``), clamped at the ends."""
     base = C_SCHED
@@ -61,7 +61,7 @@ def _interp(cp, n, x, col):
     return cp[base + col * n + lo] * (1.0 - f) + cp[base + col * n + hi] * f
 
 
-@njit
+@njit(inline="always")
 def _torque_limit(cp, omega):
     """What the motor can give at wheel speed ``omega``: cap and peak power."""
     cap = cp[C_TCAP]
@@ -85,7 +85,7 @@ def controller_reset(kind, cp, cs, trim_torque):
     cs[K_FIRST] = 1.0
 
 
-@njit
+@njit(inline="always")
 def speed_unit(cp, cs, meas):
     """Speed unit (all methods): PID from (vx* - vx) to the base torque of each rear wheel,
     with anti-windup by conditional integration against the motor limit."""
@@ -103,7 +103,7 @@ def speed_unit(cp, cs, meas):
     return min(max(t, -lim), lim)
 
 
-@njit
+@njit(inline="always")
 def _split(cp, meas, t_base, dt, out):
     """T_L = T_base - dT/2, T_R = T_base + dT/2, each saturated at its motor's limit.
     Returns the torque difference actually achieved."""

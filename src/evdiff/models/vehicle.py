@@ -98,7 +98,7 @@ def pack_vehicle(vehicle, tyre) -> np.ndarray:
     return vp
 
 
-@njit
+@njit(inline="always")
 def limit_torque(vp, t_cmd, omega):
     """Motor limits at the wheel: torque cap, peak power |T w| <= Pmax, and no negative
     torque if the motor cannot regenerate."""
@@ -112,7 +112,7 @@ def limit_torque(vp, t_cmd, omega):
     return t
 
 
-@njit
+@njit(inline="always")
 def front_steer(vp, delta):
     """Left and right front steer angles. Ackermann geometry keeps the paper's single
     delta as the cot-average: cot(delta) = (cot d1 + cot d2)/2 (PAPER.md section 2)."""

@@ -88,7 +88,7 @@ def rk_step(x, u, vp, tp, h, order, work, aux, k1_done):
         x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-@njit
+@njit(inline="always")
 def substeps(x, vp, tp, aux, ts, h_max, order):
     """How many sub-steps the next control period needs (see module docstring)."""
     n = int(math.ceil(ts / h_max - 1e-9))
@@ -121,7 +121,7 @@ def advance(x, u, vp, tp, ts, h_max, order, work, aux, log, row, t):
     return n
 
 
-@njit
+@njit(inline="always")
 def measure(x, t, delta, vx_target, aux, meas):
     """What the controllers see: the true states (PAPER.md section 5: no estimation
     error) and the steer angle."""
@@ -140,7 +140,7 @@ def measure(x, t, delta, vx_target, aux, meas):
     meas[M_P] = x[S_P]
 
 
-@njit
+@njit(inline="always")
 def check_stability(x, aux, vx_target, lim):
     """First loss-of-stability cause that holds for the state (STABLE if none)."""
     for i in range(x.shape[0]):
@@ -163,7 +163,7 @@ def check_stability(x, aux, vx_target, lim):
     return STABLE
 
 
-@njit
+@njit(inline="always")
 def write_log(log, row, t, x, u, aux):
     """One log row at time t: state, inputs and the right-hand side's outputs ``aux``
     evaluated at that state."""

@@ -199,13 +199,13 @@ _TWO_OVER_PI = 2.0 / math.pi
 # --- small helpers --------------------------------------------------------------------
 
 
-@njit
+@njit(inline="always")
 def _sgn_eps(x):
     """Sign for epsilon guards: +1 for x >= 0 (sign(0) = +1, TYRE.md section 1)."""
     return 1.0 if x >= 0.0 else -1.0
 
 
-@njit
+@njit(inline="always")
 def _sgn(x):
     """Plain sign with sign(0) = 0 (used where MFeval uses MATLAB's sign)."""
     if x > 0.0:
@@ -215,7 +215,7 @@ def _sgn(x):
     return 0.0
 
 
-@njit
+@njit(inline="always")
 def _curved(bx, e):
     """The Magic Formula's inner argument ``B x - E (B x - atan(B x))`` (section 0).
 
@@ -226,7 +226,7 @@ def _curved(bx, e):
     return bx - e * (bx - math.atan(bx))
 
 
-@njit
+@njit(inline="always")
 def _low_speed_factor(p, vx):
     """``0.5 (1 - cos(pi |vx| / VXLOW))`` below VXLOW, else 1 (TYRE.md section 7)."""
     vxlow = p[I_VXLOW]
@@ -236,7 +236,7 @@ def _low_speed_factor(p, vx):
     return 1.0
 
 
-@njit
+@njit(inline="always")
 def _friction_scaling(p, kappa, alpha, vx):
     """``LMUX*``, ``LMUY*`` of 4.E7 (``LMUX' = LMUX*`` as A_mu = 1, 4.E8)."""
     lmux = p[I_LMUX]
@@ -257,7 +257,7 @@ def _friction_scaling(p, kappa, alpha, vx):
 # --- pure slip --------------------------------------------------------------------------
 
 
-@njit
+@njit(inline="always")
 def _kxk(p, fz, dfz, dpi):
     """Longitudinal slip stiffness Kxk (4.E15)."""
     k = fz * (p[I_PKX1] + p[I_PKX2] * dfz) * (1.0 + p[I_PPX1] * dpi + p[I_PPX2] * dpi * dpi)
@@ -268,7 +268,7 @@ def _kxk(p, fz, dfz, dpi):
     return k
 
 
-@njit
+@njit(inline="always")
 def _mux(p, dfz, dpi, gamma, lmux):
     """Peak longitudinal friction mu_x (4.E13)."""
     return (
@@ -279,7 +279,7 @@ def _mux(p, dfz, dpi, gamma, lmux):
     )
 
 
-@njit
+@njit(inline="always")
 def _fx0(p, fz, dfz, dpi, kappa, gamma, lmux, red):
     """Pure longitudinal force Fx0 (4.E9-4.E18); returns (Fx0, Kxk)."""
     cx = p[I_PCX1] * p[I_LCX]  # 4.E11
@@ -300,7 +300,7 @@ def _fx0(p, fz, dfz, dpi, kappa, gamma, lmux, red):
     return fx0, kxk
 
 
-@njit
+@njit(inline="always")
 def _kya(p, fz, fz0p, dpi, gamma):
     """Cornering stiffness Kya (4.E25); ISO sign (negative for PKY1 < 0)."""
     den = (p[I_PKY2] + p[I_PKY5] * gamma * gamma) * (1.0 + p[I_PPY2] * dpi)
@@ -326,13 +326,13 @@ def _kya(p, fz, fz0p, dpi, gamma):
     )
 
 
-@njit
+@njit(inline="always")
 def _kyg0(p, fz, dfz, dpi):
     """Camber stiffness Kyg0 (4.E30)."""
     return fz * (p[I_PKY6] + p[I_PKY7] * dfz) * (1.0 + p[I_PPY5] * dpi) * p[I_LKYC]
 
 
-@njit
+@njit(inline="always")
 def _muy(p, dfz, dpi, gamma, lmuy):
     """Peak lateral friction mu_y (4.E23)."""
     return (
@@ -343,7 +343,7 @@ def _muy(p, dfz, dpi, gamma, lmuy):
     )
 
 
-@njit
+@njit(inline="always")
 def _fy0(p, fz, fz0p, dfz, dpi, alpha, gamma, lmuy, red):
     """Pure lateral force Fy0 (4.E19-4.E30).
 
@@ -378,7 +378,7 @@ def _fy0(p, fz, fz0p, dfz, dpi, alpha, gamma, lmuy, red):
 # --- combined slip (cosine weighting functions) ----------------------------------------
 
 
-@njit
+@njit(inline="always")
 def _cos_c_atan(c, y):
     """cos(C atan(y)), the weighting curve of combined slip; for the common C = 1 it is
     1/sqrt(1 + y^2), the same number without two transcendentals."""
@@ -387,7 +387,7 @@ def _cos_c_atan(c, y):
     return math.cos(c * math.atan(y))
 
 
-@njit
+@njit(inline="always")
 def _gxa(p, dfz, kappa, alpha, gamma):
     """Weighting of Fx by side slip, Gxa (4.E51-4.E57)."""
     cxa = p[I_RCX1]  # 4.E55
@@ -407,7 +407,7 @@ def _gxa(p, dfz, kappa, alpha, gamma):
     return g
 
 
-@njit
+@njit(inline="always")
 def _gyk(p, dfz, kappa, alpha, gamma):
     """Weighting of Fy by longitudinal slip, Gyk (4.E59-4.E65)."""
     cyk = p[I_RCY1]  # 4.E63
@@ -426,7 +426,7 @@ def _gyk(p, dfz, kappa, alpha, gamma):
     return g
 
 
-@njit
+@njit(inline="always")
 def _svyk(p, fz, dfz, muy, kappa, alpha, gamma):
     """kappa-induced side force SVyk (4.E66, 4.E67), before the low-speed factor."""
     c = p[I_RVY1] + p[I_RVY2] * dfz + p[I_RVY3] * gamma
@@ -440,7 +440,7 @@ def _svyk(p, fz, dfz, muy, kappa, alpha, gamma):
 # --- public kernels -----------------------------------------------------------------------
 
 
-@njit
+@njit(inline="always")
 def _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure):
     """Combined-slip Fx and Fy (4.E50, 4.E58) as measured (no mirroring), with the
     intermediate quantities the aligning moment needs. The one place the forces are
@@ -463,7 +463,7 @@ def _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure):
     return fx, fy, fy0, gyk, fz0p, dfz, dpi, lmuy, red, kxk, kya, shy, svy, by, cy
 
 
-@njit
+@njit(inline="always")
 def mf_fx_fy(p, fz, kappa, alpha, gamma, vx, pressure, side):
     """Combined-slip Fx and Fy (no aligning moment): the vehicle model's hot-loop call.
 
