@@ -5,6 +5,10 @@ e_r = (1/t_w) integral of |r* - r| dt with r* = vx delta / l (neutral steer), wh
 window is the scenario's: the 5 s after a step's onset, the 6 s of a sine (the spans the
 paper's figures show). A run that lost stability inside the window is averaged over the
 part it lived (``window_complete`` False): the table then says it diverged, and when.
+
+Energies are mechanical, at the wheel: the integral of the motor torque times the wheel
+speed over the whole run, split into drawn (T w > 0) and regenerated (T w < 0); motor and
+inverter losses are not modelled.
 """
 
 from __future__ import annotations

@@ -154,6 +154,8 @@ def vehicle_rhs(x, u, vp, tp, dx, aux):
     ax_l, ay_l = x[S_AX], x[S_AY]
 
     # --- normal loads with longitudinal and lateral transfer (E10) ---
+    # The unsprung masses see the lateral acceleration of the mass centre (ayf = ayr = ay:
+    # the yaw-acceleration parts lf r', -lr r' are left out; they vanish in steady state).
     nf = m / (2.0 * l) * (G * lr - h * ax_l)
     nr = m / (2.0 * l) * (G * lf + h * ax_l)
     dnf = (vp[V_KF] * phi + vp[V_CF] * p + vp[V_MS] * ay_l * vp[V_EF] * lr / l
