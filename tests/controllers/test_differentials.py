@@ -141,3 +141,21 @@ def test_without_regeneration_the_motors_never_brake(fsae):
     sol = Simulation(v, _Fixed(-80.0, 50.0), step(0.0, duration_s=1.0)).solve()
     assert np.min(sol["torque_rl_Nm"]) >= 0.0
     assert np.min(sol["power_rl_W"]) >= 0.0
+
+
+def test_optional_slip_limit_keeps_the_inner_wheel_turning(fsae):
+    """At 10 m/s the scheduled side-slip gain is large and the paper's controller brakes
+    the inner wheel until it locks; the optional limiter fades that torque instead."""
+    sc = step(0.1, speed_mps=10.0, duration_s=4.0)
+    plain = Simulation(fsae, SideSlipPID(), sc).solve()
+    assert not plain.stable and plain.cause == "wheel lock"
+    limited = Simulation(fsae, SideSlipPID(**{"slip_limit.enabled": True}), sc).solve()
+    assert limited.stable
+    lim = fsae.controllers.slip_limit
+    kin = np.abs(limited["slip_ratio_rl"])
+    assert np.max(kin) < lim.slip_ratio + lim.fade_width
+    assert np.max(kin) > 0.5 * lim.slip_ratio  # it was needed: the slip reached the limit
+    # off by default, and it never changes a run that stays below the limit
+    a = Simulation(fsae, "equal-torque", "step-0.1").solve()
+    b = Simulation(fsae, EqualTorque(**{"slip_limit.enabled": True}), "step-0.1").solve()
+    np.testing.assert_array_equal(a.log, b.log)

@@ -129,7 +129,7 @@ def test_sensitivity_table(results, report):
     assert len(runs) == 12 * len(points)
     for i, p in enumerate(points):
         recs = records_from_frame(runs[runs["point"] == p.label].drop(
-            columns=["point", "road_friction_scale", "front_fraction", "lky"]))
+            columns=["point", "road_friction_scale", "front_fraction", "lky", "slip_limit"]))
         got = {c.id: c.holds for c in C.evaluate(recs)}
         assert {cid: col[i] for cid, col in matrix.items()} == got, p.label
     long = pd.read_csv(out / "sensitivity.csv")

@@ -70,6 +70,7 @@ class BuiltinController:
             **{f"speed.{k}": v for k, v in c.speed.model_dump().items()},
             **{f"ackermann.{k}": v for k, v in c.ackermann.model_dump().items()},
             **{f"side_slip.{k}": v for k, v in c.side_slip.model_dump().items()},
+            **{f"slip_limit.{k}": v for k, v in c.slip_limit.model_dump().items()},
         }
         for k, v in self.overrides.items():
             key = k if k in s else next((f"{sec}.{k}" for sec in self._sections() if f"{sec}.{k}" in s), None)
@@ -79,7 +80,7 @@ class BuiltinController:
         return s
 
     def _sections(self) -> tuple[str, ...]:
-        return ("speed",)
+        return ("speed", "slip_limit")
 
     def packed(self, vehicle, sample_time_s: float | None = None) -> np.ndarray:
         """The float64 parameter vector of the compiled kernels."""
@@ -112,6 +113,9 @@ class BuiltinController:
         cp[K.C_SS_VW] = s["side_slip.handover_width_mps"]
         cp[K.C_SS_DTMAX] = s["side_slip.max_torque_difference_Nm"]
         cp[K.C_SS_TF] = s["side_slip.derivative_filter_s"]
+        cp[K.C_SL_ON] = 1.0 if s["slip_limit.enabled"] else 0.0
+        cp[K.C_SL_KAPPA] = s["slip_limit.slip_ratio"]
+        cp[K.C_SL_WIDTH] = s["slip_limit.fade_width"]
         cp[K.C_NSCHED] = n
         cp[K.C_SCHED:K.C_SCHED + n] = speeds
         cp[K.C_SCHED + n:K.C_SCHED + 2 * n] = gain
@@ -155,7 +159,7 @@ class Ackermann(BuiltinController):
     name = "ackermann"
 
     def _sections(self):
-        return ("ackermann", "speed")
+        return ("ackermann", "speed", "slip_limit")
 
 
 class SideSlipPID(BuiltinController):
@@ -165,7 +169,7 @@ class SideSlipPID(BuiltinController):
     name = "side-slip-pid"
 
     def _sections(self):
-        return ("side_slip", "speed")
+        return ("side_slip", "speed", "slip_limit")
 
     def _schedule(self, vehicle):
         return _gain_schedule(vehicle)

@@ -32,9 +32,10 @@ MEAS_NAMES = ("t_s", "vx_mps", "vy_mps", "side_slip_rad", "yaw_rate_radps", "ste
  C_SP_KP, C_SP_KI, C_SP_KD,
  C_AK_KP, C_AK_KI, C_AK_SRC,
  C_SS_KP, C_SS_KI, C_SS_KD, C_SS_FF, C_SS_VH, C_SS_VW, C_SS_DTMAX, C_SS_TF,
- C_NSCHED) = range(22)
-C_SCHED = 22      # then NSCHED speeds, NSCHED gains Z0 R/Z2, NSCHED dT*/delta values
-N_CPARAM_FIXED = 22
+ C_SL_ON, C_SL_KAPPA, C_SL_WIDTH,
+ C_NSCHED) = range(25)
+C_SCHED = 25      # then NSCHED speeds, NSCHED gains Z0 R/Z2, NSCHED dT*/delta values
+N_CPARAM_FIXED = 25
 
 # --- controller state -----------------------------------------------------------------
 (K_SP_I, K_SP_EPREV, K_AK_IL, K_AK_IR, K_SS_I, K_SS_EPREV, K_SS_D, K_FIRST) = range(8)
@@ -206,13 +207,33 @@ def side_slip_pid(cp, cs, meas, out):
     cs[K_SS_I] = i_new
 
 
+@njit(inline="always")
+def _slip_fade(cp, torque, omega, v_wheel):
+    """Factor in [0, 1] on a wheel's torque from its measured slip (the optional limiter)."""
+    kappa = (cp[C_RW] * omega - v_wheel) / max(abs(v_wheel), 1.0)
+    push = kappa if torque > 0.0 else -kappa  # slip in the direction the torque drives it
+    return min(max(1.0 - (push - cp[C_SL_KAPPA]) / cp[C_SL_WIDTH], 0.0), 1.0)
+
+
+@njit
+def slip_limit(cp, meas, out):
+    """The optional wheel-slip limiter (vehicle file ``controllers.slip_limit``): fade each
+    rear torque that drives its wheel's slip beyond the limit. Wheel-centre speeds of the
+    rear wheels: vx -/+ (dr/2) r (left, right)."""
+    half = 0.5 * cp[C_DR] * meas[M_R]
+    out[0] *= _slip_fade(cp, out[0], meas[M_W4], meas[M_VX] - half)
+    out[1] *= _slip_fade(cp, out[1], meas[M_W3], meas[M_VX] + half)
+
+
 @njit
 def controller_step(kind, cp, cs, meas, out):
-    """One sample of the built-in controller ``kind``."""
+    """One sample of the built-in controller ``kind`` (then the slip limiter, if on)."""
     if kind == EQUAL_TORQUE:
         equal_torque(cp, cs, meas, out)
     elif kind == ACKERMANN:
         ackermann(cp, cs, meas, out)
     else:
         side_slip_pid(cp, cs, meas, out)
+    if cp[C_SL_ON] != 0.0:
+        slip_limit(cp, meas, out)
     cs[K_FIRST] = 0.0

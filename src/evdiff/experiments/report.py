@@ -316,7 +316,10 @@ def physics_section(vehicle, runs, results, sens) -> list[str]:
              + f" of its static {fz_rear:.0f} N and its peak slip ratio is "
              + ", ".join(f"{rows[sc]['peak_inner_slip_ratio']:+.3f}" for sc in SCENARIOS)
              + " in the four tests. A brake or drive torque beyond mu_x Fz R of that wheel locks or flares it; "
-             "the paper's controller has no wheel-slip limit, and neither has evdiff's (as in the paper).")
+             "the paper's controller has no wheel-slip limit, and evdiff's optional one "
+             + ("(controllers.slip_limit) was on in these runs."
+                if vehicle.controllers.slip_limit.enabled else
+                "(controllers.slip_limit) was off in these runs, as in the paper."))
     lines += [text, ""]
 
     # (e) the claims that fail here
@@ -352,7 +355,7 @@ def _balance_by_share(sens, vehicle) -> list[tuple[float, float, bool]]:
     mu = vehicle.tyre.road_friction_scale
     out = []
     for p in sens.points:
-        if p.lky == 1.0 and p.road_friction_scale == mu:
+        if p.lky == 1.0 and not p.slip_limit and p.road_friction_scale == mu:
             row = sens.runs[p.label][("step-0.1", "equal-torque")].row
             out.append((p.front_fraction, _ratio(row), bool(row["stable"])))
     return sorted(out)
@@ -492,8 +495,9 @@ def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivit
 
         lines += [
             "Columns: road_friction_scale / roll_stiffness_front_fraction (the damping split set equal); "
-            f"the last column scales the tyre's cornering stiffness by LKY = {S.LKY_VARIATION:g} at the "
-            f"vehicle's own grip and split. Grid: friction {', '.join(f'{x:g}' for x in S.FRICTION_SCALES)} of the "
+            f"the column marked LKY scales the tyre's cornering stiffness by LKY = {S.LKY_VARIATION:g} at the "
+            f"vehicle's own grip and split; the last one, beyond the paper, is dry-asphalt grip "
+            f"({S.SLIP_LIMIT_SCALE:g}) with evdiff's optional wheel-slip limiter on (controllers.slip_limit). Grid: friction {', '.join(f'{x:g}' for x in S.FRICTION_SCALES)} of the "
             f"rig fit (1.0 = as fitted, mu_y {_rig_mu(vehicle):.2f} at the static rear load; "
             f"{S.ASPHALT_SCALE[0]:g}-{S.ASPHALT_SCALE[1]:g} is nearer a slick on dry asphalt) x front share "
             f"{', '.join(f'{x:g}' for x in S.FRONT_FRACTIONS)}. {CHECK} = claim reproduced at that point "

@@ -5,7 +5,9 @@ against the test-rig fit) with the front share of the roll stiffness
 (``suspension.roll_stiffness_front_fraction``, the damping split set equal), and adds one
 tyre-stiffness point: the cornering stiffness scaled by :data:`LKY_VARIATION` (the .tir
 scaling factor LKY, not a vehicle field, so a derived copy of the vehicle's tyre file is
-written to a temporary folder for it) at the vehicle's own grip and split. At every point
+written to a temporary folder for it) at the vehicle's own grip and split, and one point
+beyond the paper: dry-asphalt grip (:data:`SLIP_LIMIT_SCALE`) with evdiff's optional
+wheel-slip limiter on (``controllers.slip_limit``). At every point
 the 12 runs are repeated and every claim of :mod:`evdiff.experiments.claims` evaluated.
 """
 
@@ -25,6 +27,8 @@ ASPHALT_SCALE = (0.5, 0.6)
 comment)."""
 FRONT_FRACTIONS = (0.45, 0.55, 0.70)
 """Front share of the roll stiffness (and damping): rear-biased, near-even, the preset's."""
+SLIP_LIMIT_SCALE = 0.6
+"""Grip of the point that turns the optional wheel-slip limiter on: dry asphalt."""
 LKY_VARIATION = 0.7
 """Cornering-stiffness scale of the extra tyre point (a softer, warmer or worn tyre than the
 rig fit)."""
@@ -37,16 +41,20 @@ class GridPoint:
     road_friction_scale: float
     front_fraction: float
     lky: float = 1.0
+    slip_limit: bool = False
 
     @property
     def label(self) -> str:
         text = f"{self.road_friction_scale:.1f}/{self.front_fraction:.2f}"
-        return text if self.lky == 1.0 else f"{text} LKY{self.lky:g}"
+        if self.lky != 1.0:
+            text += f" LKY{self.lky:g}"
+        return text + (" slip limit" if self.slip_limit else "")
 
     def changes(self) -> dict:
         return {"tyre.road_friction_scale": self.road_friction_scale,
                 "suspension.roll_stiffness_front_fraction": self.front_fraction,
-                "suspension.roll_damping_front_fraction": self.front_fraction}
+                "suspension.roll_damping_front_fraction": self.front_fraction,
+                "controllers.slip_limit.enabled": self.slip_limit}
 
 
 def grid(vehicle=None) -> list[GridPoint]:
@@ -59,17 +67,19 @@ def grid(vehicle=None) -> list[GridPoint]:
     else:
         mu0, ff0 = FRICTION_SCALES[-1], FRONT_FRACTIONS[-1]
     points.append(GridPoint(mu0, ff0, LKY_VARIATION))
+    points.append(GridPoint(SLIP_LIMIT_SCALE, ff0, slip_limit=True))
     return points
 
 
 def point_count() -> int:
-    return len(FRICTION_SCALES) * len(FRONT_FRACTIONS) + 1
+    return len(FRICTION_SCALES) * len(FRONT_FRACTIONS) + 2
 
 
 def is_own_point(point: GridPoint, vehicle) -> bool:
     """True when ``point`` is ``vehicle`` as it is (the 'as run' column)."""
     s = vehicle.suspension
-    return (point.lky == 1.0 and point.road_friction_scale == vehicle.tyre.road_friction_scale
+    return (point.lky == 1.0 and point.slip_limit == vehicle.controllers.slip_limit.enabled
+            and point.road_friction_scale == vehicle.tyre.road_friction_scale
             and point.front_fraction == s.roll_stiffness_front_fraction
             and point.front_fraction == s.roll_damping_front_fraction)
 
@@ -108,7 +118,8 @@ class SensitivityResult:
         for p in self.points:
             for c in self.claims[p.label]:
                 rows.append({"point": p.label, "road_friction_scale": p.road_friction_scale,
-                             "front_fraction": p.front_fraction, "lky": p.lky, "claim": c.id, "holds": c.holds})
+                             "front_fraction": p.front_fraction, "lky": p.lky, "slip_limit": p.slip_limit,
+                             "claim": c.id, "holds": c.holds})
         return pd.DataFrame(rows)
 
     def runs_frame(self):
@@ -119,7 +130,8 @@ class SensitivityResult:
         for p in self.points:
             for run in self.runs[p.label].values():
                 rows.append({"point": p.label, "road_friction_scale": p.road_friction_scale,
-                             "front_fraction": p.front_fraction, "lky": p.lky, **run.row})
+                             "front_fraction": p.front_fraction, "lky": p.lky, "slip_limit": p.slip_limit,
+                             **run.row})
         return pd.DataFrame(rows)
 
 

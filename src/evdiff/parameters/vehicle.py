@@ -139,11 +139,25 @@ class SideSlipGains(_Section):
     derivative_filter_s: float = Field(ge=0, description="time constant of the D-term filter")
 
 
+class SlipLimit(_Section):
+    """Optional wheel-slip limiter on both rear motors, for every method (not in the paper).
+
+    Each sample, the slip ratio of a driven wheel is measured from its speed and its
+    wheel-centre speed vx -/+ (dr/2) r; when a torque pushes the slip beyond
+    ``slip_ratio`` (driving) or below ``-slip_ratio`` (braking), the torque fades
+    linearly to zero over the next ``fade_width`` of slip."""
+
+    enabled: bool = Field(default=False, description="off: the paper's controllers have no slip limit")
+    slip_ratio: float = Field(default=0.1, gt=0, lt=1, description="|slip| where the fade starts")
+    fade_width: float = Field(default=0.05, gt=0, lt=1, description="slip over which the torque fades to 0")
+
+
 class Controllers(_Section):
     sample_time_s: float = Field(gt=0, description="controller sampling time ts")
     speed: SpeedUnit
     ackermann: AckermannGains
     side_slip: SideSlipGains
+    slip_limit: SlipLimit = Field(default_factory=SlipLimit)
 
 
 class Vehicle(_Section):

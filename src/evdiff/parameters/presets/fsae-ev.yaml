@@ -72,3 +72,7 @@ controllers:
     handover_width_mps: 2.0  # not given: fade linearly over 5-7 m/s, no torque step at the switch
     max_torque_difference_Nm: 1000.0  # not given: twice the motor cap, i.e. never the binding limit; the motors' own limits bind first
     derivative_filter_s: 0.01  # not given: 10 ms first-order filter on the D-term
+  slip_limit:
+    enabled: false     # the paper's controllers have none; turn on to see what a traction/ABS limit on each rear motor changes
+    slip_ratio: 0.1    # not given: a little below the slip of peak Fx of the FSAE tyre (~0.13 at its static load), so the limit acts before the force falls
+    fade_width: 0.05   # not given: the torque fades to zero over 5 % more slip, a loop gain the 1 kHz sampling handles (rate ~260 1/s at 15 m/s)
