@@ -17,6 +17,7 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from evdiff._yamlfile import line_of, read_yaml
 from evdiff.errors import VehicleFileError
 
 PRESET_DIR = Path(__file__).parent / "presets"
@@ -218,22 +219,6 @@ def _set_dotted(data: dict, dotted: str, value) -> None:
     node[keys[-1]] = value
 
 
-def _line_of(node: yaml.Node | None, loc: tuple) -> int | None:
-    """Line (1-based) of the YAML node at ``loc`` (the deepest one that exists)."""
-    line = None
-    for key in loc:
-        if not isinstance(node, yaml.MappingNode):
-            break
-        for knode, vnode in node.value:
-            if knode.value == key:
-                line = knode.start_mark.line + 1
-                node = vnode
-                break
-        else:
-            break
-    return line
-
-
 def _format_errors(err: ValidationError, origin: str, root: yaml.Node | None) -> str:
     lines = []
     for e in err.errors():
@@ -248,7 +233,7 @@ def _format_errors(err: ValidationError, origin: str, root: yaml.Node | None) ->
             what = e["msg"].removeprefix("Value error, ")
             if "input" in e and not isinstance(e["input"], dict):
                 what += f" (got {e['input']!r})"
-        line = _line_of(root, loc)
+        line = line_of(root, loc)
         where = f"{origin}, line {line}" if line else origin
         lines.append(f"{where}: field '{field}': {what}")
     return "; ".join(lines)
@@ -281,14 +266,7 @@ def load_vehicle(name_or_path: str | Path = "fsae-ev", **changes) -> Vehicle:
     if not p.exists():
         raise VehicleFileError(
             f"{name_or_path}: no such vehicle file, and not a preset (presets: {', '.join(preset_names())})")
-    text = p.read_text()
-    try:
-        root = yaml.compose(text)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f", line {mark.line + 1}" if mark else ""
-        raise VehicleFileError(f"{p}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+    data, root = read_yaml(p, VehicleFileError)
     if isinstance(data, dict) and "base_dir" not in data:
         data["base_dir"] = str(p.parent.resolve())
     vehicle = validate_vehicle(data, origin=str(p), root=root)

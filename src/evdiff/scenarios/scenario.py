@@ -20,9 +20,9 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from evdiff._yamlfile import read_yaml
 from evdiff.errors import ScenarioError
 from evdiff.scenarios import kernels as K
 
@@ -121,10 +121,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         p = BUILTIN_DIR / f"{p.name}.yaml"
     if not p.exists():
         raise ScenarioError(f"{name_or_path}: no such scenario file, and not a built-in ({', '.join(builtin_names())})")
-    try:
-        data = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{p}: not valid YAML: {exc}") from None
+    data, _ = read_yaml(p, ScenarioError)
     return scenario_from_dict(data, origin=str(p))
 
 

@@ -48,9 +48,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from evdiff._yamlfile import line_of, read_yaml
 from evdiff.errors import EvdiffInputError, SweepSpecError
 
 PREFIXES = ("vehicle.", "controller.", "scenario.")
@@ -193,27 +193,8 @@ class SweepSpec(_Model):
 
 
 # -- loading ------------------------------------------------------------------------------
-def _line_of(root, loc) -> int | None:
-    line = None
-    node = root
-    for key in loc:
-        if isinstance(node, yaml.MappingNode):
-            for knode, vnode in node.value:
-                if knode.value == str(key):
-                    line, node = knode.start_mark.line + 1, vnode
-                    break
-            else:
-                break
-        elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
-            node = node.value[key]
-            line = node.start_mark.line + 1
-        else:
-            break
-    return line
-
-
 def _where(origin: str, root, loc) -> str:
-    line = _line_of(root, loc)
+    line = line_of(root, loc)
     return f"{origin}, line {line}" if line else origin
 
 
@@ -223,14 +204,7 @@ def load_spec(path: str | Path) -> "ResolvedSpec":
     p = Path(path)
     if not p.is_file():
         raise SweepSpecError(f"{path}: no such sweep spec file")
-    text = p.read_text()
-    try:
-        root = yaml.compose(text)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f", line {mark.line + 1}" if mark else ""
-        raise SweepSpecError(f"{p}{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+    data, root = read_yaml(p, SweepSpecError)
     if isinstance(data, dict):
         data.setdefault("base_dir", str(p.parent.resolve()))
     return resolve_spec(data, origin=str(p), root=root)
