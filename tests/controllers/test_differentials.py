@@ -159,3 +159,18 @@ def test_optional_slip_limit_keeps_the_inner_wheel_turning(fsae):
     a = Simulation(fsae, "equal-torque", "step-0.1").solve()
     b = Simulation(fsae, EqualTorque(**{"slip_limit.enabled": True}), "step-0.1").solve()
     np.testing.assert_array_equal(a.log, b.log)
+
+
+def test_feedforward_alone_zeroes_the_linear_steady_side_slip(fsae):
+    """dT* = -Z1 R delta / Z2 (E24) is the torque difference that makes the linear model's
+    steady beta zero; on the nonlinear car in its linear range (0.005 rad, no rolling
+    resistance) feed-forward alone removes >99 % of the passive side slip."""
+    from evdiff.models.linear import LinearModel
+
+    v = fsae.replace(**{"wheels.rolling_resistance_arm_m": 0.0, "steering.mode": "single"})
+    sc = step(0.005, duration_s=6.0)
+    passive = Simulation(v, EqualTorque(), sc).solve().final()
+    ff = Simulation(v, SideSlipPID(kp=0.0, ki_per_s=0.0, kd_s=0.0, feedforward=True), sc).solve().final()
+    assert abs(ff["beta"]) < 0.01 * abs(passive["beta"])
+    d_t = ff["torque_rr_Nm"] - ff["torque_rl_Nm"]
+    assert d_t == pytest.approx(LinearModel.from_vehicle(v, 15.0).dT_star_per_delta * 0.005, rel=1e-6)
