@@ -16,7 +16,6 @@ import math
 from evdiff._jit import njit
 
 EQUAL_TORQUE, ACKERMANN, SIDE_SLIP_PID = 0, 1, 2
-KIND_NAMES = ("equal-torque", "ackermann", "side-slip-pid")
 
 # --- measurement vector ---------------------------------------------------------------
 (M_T, M_VX, M_VY, M_BETA, M_R, M_DELTA, M_VX_TARGET,
