@@ -10,7 +10,8 @@ kernel that calls one in another file (the vehicle model calls the tyre) would k
 machine code after the callee changed. evdiff therefore keeps its cache in a folder named
 after a fingerprint of its compiled sources (the kernel folders) and the numba version:
 any change to them starts a fresh cache. The folder is ``$NUMBA_CACHE_DIR/evdiff-<fingerprint>`` if that
-variable is set, else ``~/.cache/evdiff/numba/<fingerprint>``.
+variable is set, else ``~/.cache/evdiff/numba/<fingerprint>``; folders of older sources
+that no evdiff has started from for 30 days are removed.
 """
 
 from __future__ import annotations
@@ -45,7 +46,29 @@ def _cache_dir() -> str:
     return str(base / "evdiff" / "numba" / _fingerprint())
 
 
+_STALE_S = 30 * 24 * 3600  # a cache folder no evdiff has started from for 30 days is removed
+
+
+def _prune_stale(current: Path) -> None:
+    """Mark ``current`` as used now and remove sibling evdiff cache folders unused for
+    ``_STALE_S`` (left by older versions of the sources). Never fails the import."""
+    import shutil
+    import time
+
+    try:
+        current.mkdir(parents=True, exist_ok=True)
+        os.utime(current)
+        now = time.time()
+        for sibling in current.parent.iterdir():
+            own = sibling.name.startswith("evdiff-") or current.parent.name == "numba"
+            if sibling != current and sibling.is_dir() and own and now - sibling.stat().st_mtime > _STALE_S:
+                shutil.rmtree(sibling, ignore_errors=True)
+    except OSError:
+        pass
+
+
 _numba_config.CACHE_DIR = _cache_dir()
+_prune_stale(Path(_numba_config.CACHE_DIR))
 
 # cache=True writes the compiled machine code to the folder above, which is what makes the
 # second process start fast. fastmath stays off: the physics must give the same numbers as
