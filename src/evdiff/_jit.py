@@ -60,7 +60,8 @@ def _prune_stale(current: Path) -> None:
         os.utime(current)
         now = time.time()
         for sibling in current.parent.iterdir():
-            own = sibling.name.startswith("evdiff-") or current.parent.name == "numba"
+            # in a user's NUMBA_CACHE_DIR only evdiff's own folders; in evdiff's, all
+            own = sibling.name.startswith("evdiff-") if current.name.startswith("evdiff-") else True
             if sibling != current and sibling.is_dir() and own and now - sibling.stat().st_mtime > _STALE_S:
                 shutil.rmtree(sibling, ignore_errors=True)
     except OSError:
