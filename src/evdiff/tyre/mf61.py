@@ -441,14 +441,20 @@ def _svyk(p, fz, dfz, muy, kappa, alpha, gamma):
 
 
 @njit(inline="always")
+def _normalised(p, fz, pressure):
+    """Scaled nominal load Fz0' (4.E1), normalised load change dfz (4.E2a) and pressure
+    change dpi (4.E2b)."""
+    fz0p = p[I_LFZO] * p[I_FNOMIN]
+    nompres = p[I_NOMPRES]
+    return fz0p, (fz - fz0p) / fz0p, (pressure - nompres) / nompres
+
+
+@njit(inline="always")
 def _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure):
     """Combined-slip Fx and Fy (4.E50, 4.E58) as measured (no mirroring), with the
     intermediate quantities the aligning moment needs. The one place the forces are
     computed: :func:`mf_fx_fy` returns the forces, :func:`mf_fx_fy_mz` adds Mz."""
-    fz0p = p[I_LFZO] * p[I_FNOMIN]  # 4.E1
-    dfz = (fz - fz0p) / fz0p  # 4.E2a
-    nompres = p[I_NOMPRES]
-    dpi = (pressure - nompres) / nompres  # 4.E2b
+    fz0p, dfz, dpi = _normalised(p, fz, pressure)  # 4.E1, 4.E2
     lmux, lmuy = _friction_scaling(p, kappa, alpha, vx)  # 4.E7, 4.E8
     red = _low_speed_factor(p, vx)
 
@@ -610,9 +616,7 @@ def mf_slip_stiffness(p, fz, pressure):
     """Longitudinal slip stiffness Kxk = dFx0/dkappa at kappa = -SHx (4.E15), N per unit slip."""
     if not fz > 0.0:
         return 0.0
-    fz0p = p[I_LFZO] * p[I_FNOMIN]
-    dfz = (fz - fz0p) / fz0p
-    dpi = (pressure - p[I_NOMPRES]) / p[I_NOMPRES]
+    _, dfz, dpi = _normalised(p, fz, pressure)
     return _kxk(p, fz, dfz, dpi)
 
 
@@ -621,8 +625,7 @@ def mf_cornering_stiffness(p, fz, gamma, pressure):
     """Cornering stiffness Kya = dFy0/dalpha at alpha_y = 0 (4.E25), N/rad, ISO sign (< 0)."""
     if not fz > 0.0:
         return 0.0
-    fz0p = p[I_LFZO] * p[I_FNOMIN]
-    dpi = (pressure - p[I_NOMPRES]) / p[I_NOMPRES]
+    fz0p, _, dpi = _normalised(p, fz, pressure)
     return _kya(p, fz, fz0p, dpi, gamma)
 
 
@@ -631,9 +634,7 @@ def mf_camber_stiffness(p, fz, pressure):
     """Camber stiffness Kyg0 = dFy0/dgamma at alpha = gamma = 0 (4.E30), N/rad."""
     if not fz > 0.0:
         return 0.0
-    fz0p = p[I_LFZO] * p[I_FNOMIN]
-    dfz = (fz - fz0p) / fz0p
-    dpi = (pressure - p[I_NOMPRES]) / p[I_NOMPRES]
+    _, dfz, dpi = _normalised(p, fz, pressure)
     return _kyg0(p, fz, dfz, dpi)
 
 
@@ -647,9 +648,7 @@ def mf_peak_friction(p, fz, gamma, pressure, vx):
     """
     if not fz > 0.0:
         return 0.0, 0.0
-    fz0p = p[I_LFZO] * p[I_FNOMIN]
-    dfz = (fz - fz0p) / fz0p
-    dpi = (pressure - p[I_NOMPRES]) / p[I_NOMPRES]
+    _, dfz, dpi = _normalised(p, fz, pressure)
     decay = 1.0 + p[I_LMUV] * abs(vx) / p[I_LONGVL]
     mux = _mux(p, dfz, dpi, gamma, p[I_LMUX] / decay)
     muy = _muy(p, dfz, dpi, gamma, p[I_LMUY] / decay)
