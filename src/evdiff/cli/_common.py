@@ -37,3 +37,21 @@ def input_errors():
     except EvdiffInputError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2) from None
+
+
+def parse_floats(text: str, option: str, example: str = "") -> list[float]:
+    """Numbers of a comma-separated option value; bad input is an EvdiffInputError naming
+    the option (``example``, e.g. ``"5,10,15"``, is shown in the message)."""
+    hint = f" (give e.g. {option} {example})" if example else ""
+    vals = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        try:
+            vals.append(float(part))
+        except ValueError:
+            raise EvdiffInputError(f"{option}: '{part}' is not a number{hint}") from None
+    if not vals:
+        raise EvdiffInputError(f"{option}: no values given{hint}")
+    return vals

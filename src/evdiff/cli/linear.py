@@ -9,24 +9,8 @@ from typing import Optional
 import typer
 
 from evdiff.cli import app
-from evdiff.cli._common import input_errors, print_json
+from evdiff.cli._common import input_errors, parse_floats, print_json
 from evdiff.errors import EvdiffInputError
-
-
-def _parse_speeds(text: str) -> list[float]:
-    speeds = []
-    for part in text.split(","):
-        part = part.strip()
-        if not part:
-            continue
-        try:
-            v = float(part)
-        except ValueError:
-            raise EvdiffInputError(f"--speeds: '{part}' is not a number (give e.g. --speeds 5,10,15)") from None
-        speeds.append(v)
-    if not speeds:
-        raise EvdiffInputError("--speeds: no speeds given (give e.g. --speeds 5,10,15)")
-    return speeds
 
 
 def _check_speed(v: float, option: str) -> None:
@@ -112,7 +96,7 @@ def linear(
 
     with input_errors():
         if speeds is not None:
-            values = _parse_speeds(speeds)
+            values = parse_floats(speeds, "--speeds", "5,10,15")
             for v in values:
                 _check_speed(v, "--speeds")
         else:

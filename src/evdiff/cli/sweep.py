@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 
 from evdiff.cli import app
-from evdiff.cli._common import input_errors, print_json
+from evdiff.cli._common import input_errors, parse_floats, print_json
 from evdiff.errors import EvdiffInputError
 
 ExecutorOpt = Annotated[str, typer.Option("--executor", help="processes (local worker processes), dask, or serial.")]
@@ -91,21 +91,6 @@ def sweep(
     typer.echo(f"results: {out} (evdiff.sweeps.load_results or pandas.read_parquet)")
 
 
-def _floats(text: str, option: str) -> list[float]:
-    vals = []
-    for part in text.split(","):
-        part = part.strip()
-        if not part:
-            continue
-        try:
-            vals.append(float(part))
-        except ValueError:
-            raise EvdiffInputError(f"{option}: '{part}' is not a number") from None
-    if not vals:
-        raise EvdiffInputError(f"{option}: no values given")
-    return vals
-
-
 @app.command("stability-map")
 def stability_map_cmd(
     vehicle: Annotated[str, typer.Option("--vehicle", help="Preset name or vehicle YAML file.")] = "fsae-ev",
@@ -136,8 +121,8 @@ def stability_map_cmd(
         ctrl = [c.strip() for c in controllers.split(",") if c.strip()]
         if not ctrl:
             raise EvdiffInputError("--controllers: no controller given")
-        spd = _floats(speeds, "--speeds")
-        amp = _floats(amplitudes, "--amplitudes")
+        spd = parse_floats(speeds, "--speeds")
+        amp = parse_floats(amplitudes, "--amplitudes")
         if duration is not None and not duration > 0:
             raise EvdiffInputError(f"--duration: must be > 0 s, got {duration}")
         result = _run_guarded(lambda: stability_map(
