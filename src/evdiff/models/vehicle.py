@@ -114,16 +114,22 @@ def limit_torque(vp, t_cmd, omega):
 
 @njit(inline="always")
 def front_steer(vp, delta):
-    """Left and right front steer angles. Ackermann geometry keeps the paper's single
-    delta as the cot-average: cot(delta) = (cot d1 + cot d2)/2 (PAPER.md section 2)."""
+    """Left and right front steer angles with their cosines and sines,
+    ``(d1, c1, s1, d2, c2, s2)``. Ackermann geometry keeps the paper's single delta as the
+    cot-average: cot(delta) = (cot d1 + cot d2)/2 (PAPER.md section 2)."""
     if vp[V_ACK] == 0.0:
-        return delta, delta
+        c, s = math.cos(delta), math.sin(delta)
+        return delta, c, s, delta, c, s
     l = vp[V_LF] + vp[V_LR]
     t = math.tan(delta)
     half = 0.5 * vp[V_DF] * t
-    d1 = math.atan(l * t / (l - half))  # front-left: inner wheel of a left turn
-    d2 = math.atan(l * t / (l + half))  # front-right
-    return d1, d2
+    y1 = l * t / (l - half)  # tan d1, front-left: inner wheel of a left turn
+    y2 = l * t / (l + half)  # tan d2, front-right
+    # cos(atan y) = 1/sqrt(1 + y^2) and sin(atan y) = y cos(atan y): the same numbers
+    # (to rounding) for every y, without four transcendentals per control sample
+    c1 = 1.0 / math.sqrt(1.0 + y1 * y1)
+    c2 = 1.0 / math.sqrt(1.0 + y2 * y2)
+    return math.atan(y1), c1, y1 * c1, math.atan(y2), c2, y2 * c2
 
 
 @njit
@@ -133,13 +139,7 @@ def set_inputs(u, vp, delta, torque_rr, torque_rl):
     u[U_DELTA] = delta
     u[U_T3] = torque_rr
     u[U_T4] = torque_rl
-    d1, d2 = front_steer(vp, delta)
-    u[U_D1] = d1
-    u[U_D2] = d2
-    u[U_C1] = math.cos(d1)
-    u[U_S1] = math.sin(d1)
-    u[U_C2] = math.cos(d2)
-    u[U_S2] = math.sin(d2)
+    u[U_D1], u[U_C1], u[U_S1], u[U_D2], u[U_C2], u[U_S2] = front_steer(vp, delta)
 
 
 @njit

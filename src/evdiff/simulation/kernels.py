@@ -203,17 +203,23 @@ def plant_period(k, t, x, u, vp, tp, ts, h_max, order, log_every, lim, vx_target
     return rows
 
 
-@njit
+@njit(allocates=True)
 def closed_loop(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, order, n_ctrl, log_every, lim, log, status):
     """Run ``n_ctrl`` control periods of the built-in controller ``kind`` against the
     plant, entirely compiled. Fills ``log`` every ``log_every`` periods and ``status``
-    (cause, time of loss of stability or -1, RK4 steps); returns the rows written."""
-    u = np.zeros(N_INPUT)
-    aux = np.zeros(N_AUX)
-    dx = np.zeros(N_STATE)
-    work = np.zeros((5, N_STATE))
-    meas = np.zeros(N_MEAS)
-    out = np.zeros(2)
+    (cause, time of loss of stability or -1, RK4 steps); returns the rows written.
+
+    Only this shell allocates (its scratch arrays); the loop itself runs in
+    :func:`_closed_loop_run`, compiled without reference counting (``evdiff._jit``)."""
+    return _closed_loop_run(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, order, n_ctrl, log_every,
+                            lim, log, status, np.zeros(N_INPUT), np.zeros(N_AUX), np.zeros(N_STATE),
+                            np.zeros((5, N_STATE)), np.zeros(N_MEAS), np.zeros(2))
+
+
+@njit
+def _closed_loop_run(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, order, n_ctrl, log_every, lim, log,
+                     status, u, aux, dx, work, meas, out):
+    """The body of :func:`closed_loop`, on scratch arrays it is given."""
     rows = 0
     status[0], status[1], status[2] = STABLE, -1.0, 0.0
     set_inputs(u, vp, steer_angle(sp, 0.0), 0.0, 0.0)
