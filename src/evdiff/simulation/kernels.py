@@ -50,7 +50,8 @@ L_AUX = L_INPUT + N_INPUT
 N_LOG = L_AUX + N_AUX
 
 # stability limits vector
-(LIM_BETA, LIM_YAW, LIM_VX_FRAC, LIM_KAPPA_LOCK, LIM_KAPPA_FLARE) = range(5)
+# (the side-slip limit is stored as its tangent: see check_stability)
+(LIM_TAN_BETA, LIM_YAW, LIM_VX_FRAC, LIM_KAPPA_LOCK, LIM_KAPPA_FLARE) = range(5)
 N_LIM = 5
 
 # loss-of-stability causes
@@ -149,10 +150,11 @@ def check_stability(x, aux, vx_target, lim):
     vx = x[S_VX]
     if vx < max(lim[LIM_VX_FRAC] * vx_target, V_MIN_VALID):
         return CAUSE_SPEED
-    beta = math.atan2(x[S_VY], vx)
     if abs(x[S_R]) > lim[LIM_YAW]:
         return CAUSE_SPIN
-    if abs(beta) > lim[LIM_BETA]:
+    # |atan2(vy, vx)| > limit with vx > 0 (checked above) is |vy| > tan(limit) vx: the
+    # same test without a transcendental per sample
+    if abs(x[S_VY]) > lim[LIM_TAN_BETA] * vx:
         return CAUSE_SIDE_SLIP
     for i in range(4):
         k = aux[A_KAPPA + i]

@@ -1,7 +1,7 @@
 """``Simulation(vehicle, controller, scenario)``: the nonlinear car in closed loop.
 
-Fixed-step RK4 (see :mod:`evdiff.simulation.kernels` for the step-size and speed range it
-is valid for), the controller sampled every ``ts`` with zero-order hold, motor limits and
+Fixed-step Heun (or RK4; see :mod:`evdiff.simulation.kernels` for the step size and the
+speed range it is valid for), the controller sampled every ``ts`` with zero-order hold, motor limits and
 the optional motor lag inside the plant. Built-in controllers run in the compiled loop;
 any other object with ``reset``/``step`` runs through a Python loop that calls the same
 compiled plant once per sample.
@@ -47,7 +47,10 @@ class StabilityLimits:
 
     def packed(self) -> np.ndarray:
         lim = np.zeros(SK.N_LIM)
-        lim[SK.LIM_BETA], lim[SK.LIM_YAW] = self.side_slip_rad, self.yaw_rate_radps
+        # |beta| < pi/2 whenever vx > 0, so a limit at or beyond it never trips
+        beta = self.side_slip_rad
+        lim[SK.LIM_TAN_BETA] = math.tan(beta) if beta < 0.5 * math.pi else math.inf
+        lim[SK.LIM_YAW] = self.yaw_rate_radps
         lim[SK.LIM_VX_FRAC] = self.speed_fraction
         lim[SK.LIM_KAPPA_LOCK], lim[SK.LIM_KAPPA_FLARE] = self.slip_ratio_lock, self.slip_ratio_flare
         return lim
@@ -125,7 +128,9 @@ class Simulation:
         trim = float(x[V.S_T3])
         n_ctrl = int(round(self.scenario.total_duration_s / self.ts))
         n_rows = n_ctrl // self.log_every + 2
-        log = np.zeros((n_rows, SK.N_LOG))
+        # every row the loop writes is written whole, and only those rows are kept
+        # (log[:rows]), so the 7 MB of a 15 s run need not be zeroed first
+        log = np.empty((n_rows, SK.N_LOG))
         lim = self.limits.packed()
         sp = self.scenario.packed()
         vx_target = self.scenario.speed_mps
