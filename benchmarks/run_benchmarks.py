@@ -17,7 +17,9 @@ What is measured:
    ``scipy.integrate.odeint`` (LSODA, default tolerances) over the same 15 s: its inputs
    are the steering *velocity*, d/dt 0.1 sin(pi t/3) = 0.1 (pi/3) cos(pi t/3), and the
    longitudinal acceleration, here a proportional speed hold 1.0 (15 - vx) m/s^2; output
-   every 1 ms (as evdiff's log). Ratio CommonRoad / evdiff. Target >= 40x.
+   every 1 ms (as evdiff's log). Ratio CommonRoad / evdiff. Target >= 40x. To explain the
+   ratio, the cost of one right-hand-side evaluation of each (evdiff's over its logged
+   states, CommonRoad's called over odeint's states) and how many each run needs.
 3. A user's controller in plain Python (an equal-torque PI speed loop class with the
    controller interface) through the Python path: real-time factor. Target >= 50x.
 4. Disk cache: from starting a new Python process to the end of its first 15 s run
@@ -111,7 +113,7 @@ def bench_single(repeats: int) -> dict:
             t0 = time.perf_counter()
             Simulation(vehicle, make_controller(name), scen).solve()
             full[name].append(time.perf_counter() - t0)
-    out = {}
+    out = {"_rhs": bench_rhs(vehicle, sols["side-slip-pid"])}
     for name in BUILTIN:
         best, med = min(solve[name]), statistics.median(solve[name])
         out[name] = {"best_s": best, "median_s": med, "full_best_s": min(full[name]),
@@ -119,6 +121,33 @@ def bench_single(repeats: int) -> dict:
                      "rtf_median": DURATION_S / med, "stable": sols[name].stable,
                      "rk_steps": sols[name].rk4_steps, "rows": len(sols[name])}
     return out
+
+
+def bench_rhs(vehicle, sol, repeats: int = 7) -> dict:
+    """Cost of one evaluation of evdiff's right-hand side (E2-E10, E19, four MF 6.1 tyres),
+    over the states and inputs the run logged, compiled and warm."""
+    import numpy as np
+
+    from evdiff._jit import njit
+    from evdiff.models import vehicle as V
+    from evdiff.simulation import kernels as SK
+
+    @njit(cache=False)
+    def evaluate_all(xs, us, vp, tp, dx, aux):
+        acc = 0.0
+        for k in range(xs.shape[0]):
+            V.vehicle_rhs(xs[k], us[k], vp, tp, dx, aux)
+            acc += dx[V.S_R]
+        return acc
+
+    tyre = vehicle.magic_formula()
+    vp, tp = V.pack_vehicle(vehicle, tyre), tyre.params
+    xs = np.ascontiguousarray(sol.log[:, SK.L_STATE:SK.L_STATE + V.N_STATE])
+    us = np.ascontiguousarray(sol.log[:, SK.L_INPUT:SK.L_INPUT + V.N_INPUT])
+    dx, aux = np.zeros(V.N_STATE), np.zeros(V.N_AUX)
+    evaluate_all(xs, us, vp, tp, dx, aux)
+    best, _, _ = timed(lambda: evaluate_all(xs, us, vp, tp, dx, aux), repeats)
+    return {"per_eval_s": best / len(xs), "evals": len(xs)}
 
 
 # -- 2. CommonRoad multi-body reference -----------------------------------------------------
@@ -146,7 +175,13 @@ def bench_commonroad(repeats: int, dt_out: float = 1e-3) -> dict:
         return odeint(rhs, x0, t)
 
     best, med, X = timed(run, repeats)
-    return {"best_s": best, "median_s": med, "rtf_best": DURATION_S / best, "rhs_calls": calls[0],
+    run_calls = calls[0]
+    # one call of vehicle_dynamics_mb alone, over the states odeint returned
+    sample = X[:: max(1, len(X) // 2000)]
+    ts_ = t[:: max(1, len(X) // 2000)]
+    rhs_best, _, _ = timed(lambda: [rhs(xi, ti) for xi, ti in zip(sample, ts_)], 3)
+    return {"best_s": best, "median_s": med, "rtf_best": DURATION_S / best, "rhs_calls": run_calls,
+            "per_eval_s": rhs_best / len(sample),
             "outputs": len(t), "dt_out_s": dt_out, "final_vx": float(X[-1, 3]),
             "peak_yaw_rate": float(np.max(np.abs(X[:, 5]))), "peak_steer": float(np.max(X[:, 2]))}
 
@@ -282,6 +317,7 @@ def report(res: dict, args) -> str:
 
     single, cr, py, cold, sw = res["single"], res["commonroad"], res["python"], res["cold"], res["sweeps"]
     paper = single["side-slip-pid"]
+    runs = {name: r for name, r in single.items() if not name.startswith("_")}
     lines = []
     add = lines.append
     add("# evdiff benchmarks")
@@ -302,7 +338,7 @@ def report(res: dict, args) -> str:
     add("")
     add("| controller | solve best (ms) | solve median (ms) | simulate median (ms) | real time x (best) | target <= 30 ms |")
     add("|---|---|---|---|---|---|")
-    for name, r in single.items():
+    for name, r in runs.items():
         add(f"| {name} | {1e3 * r['best_s']:.1f} | {1e3 * r['median_s']:.1f} | {1e3 * r['full_median_s']:.1f} | "
             f"{r['rtf_best']:.0f} | {verdict(r['best_s'] <= 0.030)} |")
     add("")
@@ -317,9 +353,19 @@ def report(res: dict, args) -> str:
     add("|---|---|---|---|")
     add(f"| CommonRoad MB + odeint | {cr['best_s']:.3f} | {cr['median_s']:.3f} | {cr['rtf_best']:.1f} |")
     add("")
+    ev = single["_rhs"]
+    add("Where the ratio comes from: evaluations of the right-hand side per 15 s run, and the cost of one "
+        "(evdiff: `vehicle_rhs` over the side-slip-pid run's logged states, compiled; CommonRoad: "
+        "`vehicle_dynamics_mb` called from Python over odeint's states).")
+    add("")
+    add("| | evaluations per run | one evaluation (us) |")
+    add("|---|---|---|")
+    add(f"| evdiff (Heun, 2 per 1 ms step) | {2 * paper['rk_steps']} | {1e6 * ev['per_eval_s']:.2f} |")
+    add(f"| CommonRoad MB + odeint | {cr['rhs_calls']} | {1e6 * cr['per_eval_s']:.1f} |")
+    add("")
     add("| evdiff controller | CommonRoad / evdiff (best / best) | target >= 40x |")
     add("|---|---|---|")
-    for name, r in single.items():
+    for name, r in runs.items():
         ratio = cr["best_s"] / r["best_s"]
         add(f"| {name} | {ratio:.1f}x | {verdict(ratio >= 40)} |")
     add("")
