@@ -129,7 +129,7 @@ def measure(x, t, delta, vx_target, aux, meas):
     meas[M_T] = t
     meas[M_VX] = x[S_VX]
     meas[M_VY] = x[S_VY]
-    meas[M_BETA] = math.atan2(x[S_VY], max(x[S_VX], 1e-3))
+    meas[M_BETA] = math.atan(x[S_VY] / max(x[S_VX], 1e-3))  # = atan2, the denominator is > 0
     meas[M_R] = x[S_R]
     meas[M_DELTA] = delta
     meas[M_VX_TARGET] = vx_target
