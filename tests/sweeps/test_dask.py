@@ -41,3 +41,19 @@ def test_dask_local_cluster_started_by_the_executor(tiny_spec, tmp_path):
     sw = Sweep(spec)
     df = sw.run(tmp_path / "out", executor="dask", workers=1)
     assert len(df) == 2 and df["error"].isna().all() and sw.summary.computed == 2
+
+
+def _malloc_trim_threshold():
+    import os
+
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_")
+
+
+def test_local_cluster_workers_keep_glibc_memory_defaults(cluster):
+    """Dask's MALLOC_TRIM_THRESHOLD_ would make every run's log a fresh mmap (page faults
+    each run); evdiff's LocalCluster starts its workers without it."""
+    from distributed import Client
+
+    with Client(cluster, set_as_default=False) as client:
+        seen = client.run(_malloc_trim_threshold)
+    assert len(seen) == 2 and all(v is None for v in seen.values())

@@ -150,16 +150,29 @@ class ProcessExecutor(Executor):
                 self.close()
 
 
+# What evdiff's own LocalCluster changes in Dask's defaults. Dask's nannies start workers
+# with MALLOC_TRIM_THRESHOLD_=65536 (against fragmentation in long-lived pandas workers);
+# setting it also fixes glibc's mmap threshold, so the ~7 MB log of every 15 s run is a
+# fresh mmap, ~1800 page faults, each time: the runs took ~6-10 % longer than in a local
+# process pool. ``None`` unsets the variable (Dask's documented way to drop an entry). A
+# cluster at --scheduler keeps its own configuration.
+LOCAL_CLUSTER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
+
 def local_cluster(n_workers: int):
     """A ``distributed.LocalCluster`` of ``n_workers`` processes with one thread each, on
-    127.0.0.1 only, without the dashboard. (The scheduler's small HTTP server, which it
-    starts even without a dashboard, goes to a free loopback port instead of 8787, so
-    several clusters can run side by side.)"""
+    127.0.0.1 only, without the dashboard, and with glibc's default memory trimming
+    (:data:`LOCAL_CLUSTER_CONFIG`). (The scheduler's small HTTP server, which it starts
+    even without a dashboard, goes to a free loopback port instead of 8787, so several
+    clusters can run side by side.)"""
+    import dask
     from distributed import LocalCluster
 
-    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                        dashboard_address=None,
-                        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
+    # the nannies read it when they are created, in this process
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                            dashboard_address=None,
+                            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
 
 
 class DaskExecutor(Executor):
