@@ -56,6 +56,20 @@ def test_same_metrics_as_runs_made_one_by_one(tiny_spec, tmp_path, executor):
     assert df["e_beta"].nunique() > 4
 
 
+def test_a_sweep_over_the_controller_rate_matches_the_runs_made_one_by_one(tiny_spec, tmp_path, executor):
+    """Each run builds its Simulation at its own sample time, in the same worker."""
+    spec = tiny_spec(controllers=["side-slip-pid"],
+                     grid={"vehicle.controllers.sample_time_s": [0.001, 0.002, 0.005]}, chunk_size=3)
+    sw = Sweep(spec)
+    df = sw.run(tmp_path / "out", executor=executor)
+    assert sw.summary.chunks == 1 and df["error"].isna().all()
+    for run, (_, row) in zip(sw.runs, df.iterrows()):
+        for key, value in one_by_one(spec, run).items():
+            assert row[key] == value, (run["params"], key)
+    # a slower controller holds its torques longer: the side slip differs
+    assert df["e_beta"].nunique() == 3
+
+
 def test_failing_runs_are_recorded_and_the_rest_complete(tiny_spec, tmp_path, executor):
     spec = tiny_spec(controllers=["equal-torque"],
                      grid={"vehicle.chassis.mass_kg": [318.0, -5.0], "scenario.amplitude_rad": [0.05, 0.7]},
