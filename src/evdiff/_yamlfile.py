@@ -1,5 +1,6 @@
 """Reading YAML input files so that errors can name their line: the data, and the node
-tree it came from (``line_of`` finds the line of a field)."""
+tree it came from (``line_of`` finds the line of a field); ``problem`` says in words what
+pydantic found wrong with a field."""
 
 from __future__ import annotations
 
@@ -41,3 +42,18 @@ def line_of(root: yaml.Node | None, loc) -> int | None:
         else:
             break
     return line
+
+
+def problem(error: dict, show_input: bool = True) -> str:
+    """What is wrong, from one entry of pydantic's ``ValidationError.errors()``: 'unknown
+    key', 'missing value', or pydantic's message (without its 'Value error, ' prefix),
+    followed by the offending value when ``show_input`` and it is not a whole section."""
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        return "unknown key"
+    if kind == "missing":
+        return "missing value"
+    what = error["msg"].removeprefix("Value error, ")
+    if show_input and "input" in error and not isinstance(error["input"], dict):
+        what += f" (got {error['input']!r})"
+    return what

@@ -17,7 +17,7 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from evdiff._yamlfile import line_of, read_yaml
+from evdiff._yamlfile import line_of, problem, read_yaml
 from evdiff.errors import VehicleFileError
 
 PRESET_DIR = Path(__file__).parent / "presets"
@@ -224,18 +224,9 @@ def _format_errors(err: ValidationError, origin: str, root: yaml.Node | None) ->
     for e in err.errors():
         loc = tuple(str(x) for x in e["loc"])
         field = ".".join(loc) if loc else "(top level)"
-        kind = e["type"]
-        if kind == "extra_forbidden":
-            what = "unknown key"
-        elif kind == "missing":
-            what = "missing value"
-        else:
-            what = e["msg"].removeprefix("Value error, ")
-            if "input" in e and not isinstance(e["input"], dict):
-                what += f" (got {e['input']!r})"
         line = line_of(root, loc)
         where = f"{origin}, line {line}" if line else origin
-        lines.append(f"{where}: field '{field}': {what}")
+        lines.append(f"{where}: field '{field}': {problem(e)}")
     return "; ".join(lines)
 
 

@@ -22,7 +22,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from evdiff._yamlfile import read_yaml
+from evdiff._yamlfile import problem, read_yaml
 from evdiff.errors import ScenarioError
 from evdiff.scenarios import kernels as K
 
@@ -134,9 +134,7 @@ def scenario_from_dict(data, origin: str = "<scenario>") -> Scenario:
         msgs = []
         for e in err.errors():
             field = ".".join(str(x) for x in e["loc"]) or "(top level)"
-            what = {"extra_forbidden": "unknown key", "missing": "missing value"}.get(
-                e["type"], e["msg"].removeprefix("Value error, "))
-            msgs.append(f"{origin}: field '{field}': {what}")
+            msgs.append(f"{origin}: field '{field}': {problem(e, show_input=False)}")
         raise ScenarioError("; ".join(msgs)) from None
 
 

@@ -50,7 +50,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from evdiff._yamlfile import line_of, read_yaml
+from evdiff._yamlfile import line_of, problem, read_yaml
 from evdiff.errors import EvdiffInputError, SweepSpecError
 
 PREFIXES = ("vehicle.", "controller.", "scenario.")
@@ -226,11 +226,7 @@ def resolve_spec(data, origin: str = "<sweep spec>", root=None) -> "ResolvedSpec
                 # pydantic reports the union member tried; drop it from the field path
                 loc = tuple(x for x in loc if x not in ("str", "dict[str,any]"))
                 field = ".".join(str(x) for x in loc) or "(top level)"
-                what = {"extra_forbidden": "unknown key", "missing": "missing value"}.get(e["type"], e["msg"])
-                what = what.removeprefix("Value error, ")
-                if e["type"] not in ("extra_forbidden", "missing") and "input" in e and not isinstance(e["input"], dict):
-                    what += f" (got {e['input']!r})"
-                msgs.append(f"{_where(origin, root, loc)}: field '{field}': {what}")
+                msgs.append(f"{_where(origin, root, loc)}: field '{field}': {problem(e)}")
             raise SweepSpecError("; ".join(dict.fromkeys(msgs))) from None
     return ResolvedSpec(spec, origin=origin, root=root)
 
@@ -299,8 +295,7 @@ class ResolvedSpec:
             except ValidationError as err:
                 e = err.errors()[0]
                 loc = ("scenario", *e["loc"])
-                what = {"extra_forbidden": "unknown key", "missing": "missing value"}.get(e["type"], e["msg"])
-                fail(loc, what.removeprefix("Value error, "))
+                fail(loc, problem(e, show_input=False))
         else:
             cand = base / spec.scenario
             try:
