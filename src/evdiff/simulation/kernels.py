@@ -198,10 +198,8 @@ def plant_period(k, t, x, u, vp, tp, ts, h_max, order, log_every, lim, vx_target
     if cause != STABLE:
         status[0] = cause
         status[1] = t + ts
-        if rows < log.shape[0] and math.isfinite(x[S_VX]):
-            vehicle_rhs(x, u, vp, tp, dx, aux)
-            write_log(log, rows, t + ts, x, u, aux)
-            rows += 1
+        if math.isfinite(x[S_VX]):
+            rows = log_state(x, u, vp, tp, t + ts, log, rows, dx, aux)
     return rows
 
 
@@ -209,7 +207,7 @@ def plant_period(k, t, x, u, vp, tp, ts, h_max, order, log_every, lim, vx_target
 def closed_loop(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, order, n_ctrl, log_every, lim, log, status):
     """Run ``n_ctrl`` control periods of the built-in controller ``kind`` against the
     plant, entirely compiled. Fills ``log`` every ``log_every`` periods and ``status``
-    (cause, time of loss of stability or -1, RK4 steps); returns the rows written.
+    (cause, time of loss of stability or -1, Runge-Kutta steps); returns the rows written.
 
     Only this shell allocates (its scratch arrays); the loop itself runs in
     :func:`_closed_loop_run`, compiled without reference counting (``evdiff._jit``)."""
@@ -237,13 +235,15 @@ def _closed_loop_run(x, vp, tp, kind, cp, cs, sp, vx_target, ts, h_max, order, n
         if status[0] != STABLE:
             break
     if status[0] == STABLE:
-        rows = log_final(x, u, vp, tp, n_ctrl * ts, log, rows, dx, aux)
+        rows = log_state(x, u, vp, tp, n_ctrl * ts, log, rows, dx, aux)
     return rows
 
 
 @njit
-def log_final(x, u, vp, tp, t, log, rows, dx, aux):
-    """The state reached at the end of the last period, as the log's last row."""
+def log_state(x, u, vp, tp, t, log, rows, dx, aux):
+    """Append the state ``x`` at time ``t`` (its right-hand side evaluated for the loads and
+    forces) as the next log row if there is room: the end of a run, or the state in which
+    it lost stability. Returns the rows written."""
     if rows < log.shape[0]:
         vehicle_rhs(x, u, vp, tp, dx, aux)
         write_log(log, rows, t, x, u, aux)

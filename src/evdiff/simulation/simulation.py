@@ -73,7 +73,7 @@ class Simulation:
         Controller sampling time ts; default: a built-in controller's ``sample_time_s``
         setting, else the vehicle file's ``controllers.sample_time_s``.
     max_step_s : float, optional
-        Largest RK4 step; default ``ts`` (one step per sample when the wheel modes allow).
+        Largest integrator step; default ``ts`` (one step per sample when the wheel modes allow).
     log_every : int
         Log one row every ``log_every`` samples (1: every sample).
     limits : StabilityLimits
@@ -178,7 +178,7 @@ class Simulation:
             if status[0] != SK.STABLE:
                 break
         if status[0] == SK.STABLE:
-            rows = SK.log_final(x, u, self.vp, self.tp, n_ctrl * self.ts, log, rows, dx, aux)
+            rows = SK.log_state(x, u, self.vp, self.tp, n_ctrl * self.ts, log, rows, dx, aux)
         return rows
 
 
