@@ -12,6 +12,7 @@ from typing import List, Optional
 import typer
 
 from evdiff.cli import app
+from evdiff._yamlfile import problem
 from evdiff.cli._common import _clean, input_errors, print_json
 from evdiff.errors import EvdiffInputError, ScenarioError
 
@@ -100,7 +101,8 @@ def _first_error(exc: Exception) -> str:
     errors = getattr(exc, "errors", None)
     if callable(errors):
         try:
-            return "; ".join(f"{'.'.join(str(x) for x in e['loc']) or 'value'}: {e['msg']}" for e in errors())
+            return "; ".join(f"{'.'.join(str(x) for x in e['loc']) or 'value'}: {problem(e, show_input=False)}"
+                             for e in errors())
         except Exception:  # pragma: no cover - any pydantic shape
             pass
     return str(exc)
