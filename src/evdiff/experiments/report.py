@@ -15,8 +15,8 @@ from evdiff.experiments import claims as C
 from evdiff.experiments.reproduce import (
     CONTROLLER_LABELS, CONTROLLERS, PROPOSED, SCENARIO_LABELS, SCENARIOS, table2_markdown,
 )
+from evdiff.models.vehicle import G
 
-G = 9.81
 YAW_CLAIMS = ("step0.1-neutral", "step0.12-pid-closest", "sine0.1-yaw", "sine0.13-pid-best", "sine0.13-et-between",
               "table2-yaw")
 """Claims that turn on how close the yaw rate at zero side slip lies to r*."""

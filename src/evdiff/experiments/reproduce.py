@@ -24,6 +24,8 @@ from typing import Callable
 
 import numpy as np
 
+from evdiff.models.vehicle import G
+
 CONTROLLERS = ("equal-torque", "ackermann", "side-slip-pid")
 PROPOSED = "side-slip-pid"
 CONTROLLER_LABELS = {
@@ -52,7 +54,6 @@ value from the settling time on."""
 MOTOR_LIMIT_FRACTION = 0.98
 """A motor counts as at its limit when |T| >= 98 % of min(torque cap, peak power / |w|)."""
 
-G = 9.81
 
 Progress = Callable[[str], None]
 """Called once per finished unit of work (a run, a figure) with a short message."""

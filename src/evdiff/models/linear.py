@@ -36,8 +36,7 @@ import numpy as np
 import pandas as pd
 
 from evdiff.errors import EvdiffInputError
-
-G = 9.81  # m/s^2, as in the nonlinear model
+from evdiff.models.vehicle import G  # m/s^2, the nonlinear model's
 
 STATE_NAMES = ("side_slip_rad", "yaw_rate_radps", "roll_rad", "roll_rate_radps")
 INPUT_NAMES = ("steer_rad", "force_difference_N")
