@@ -8,7 +8,7 @@ so the very same source runs as Python for debugging and coverage.
 Cache location. numba checks a cached kernel only against its *own* file's time stamp, so a
 kernel that calls one in another file (the vehicle model calls the tyre) would keep stale
 machine code after the callee changed. evdiff therefore keeps its cache in a folder named
-after a fingerprint of its compiled sources (the kernel folders) and the numba version:
+after a fingerprint of its compiled sources (the kernel folders and `_tables.py`) and the numba version:
 any change to them starts a fresh cache. The folder is ``$NUMBA_CACHE_DIR/evdiff-<fingerprint>`` if that
 variable is set, else ``~/.cache/evdiff/numba/<fingerprint>``; folders of older sources
 that no evdiff has started from for 30 days are removed.
@@ -27,12 +27,13 @@ from numba.core import config as _numba_config
 
 # the folders whose sources are compiled (kernels, and the constants they read)
 _KERNEL_FOLDERS = ("tyre", "models", "controllers", "scenarios", "simulation")
+_KERNEL_FILES = (Path(__file__).parent / "_tables.py",)  # shared kernels outside those folders
 
 
 def _fingerprint() -> str:
     h = hashlib.sha1(numba.__version__.encode())
     root = Path(__file__).parent
-    files = [Path(__file__)] + [p for d in _KERNEL_FOLDERS for p in (root / d).rglob("*.py")]
+    files = [Path(__file__), *_KERNEL_FILES] + [p for d in _KERNEL_FOLDERS for p in (root / d).rglob("*.py")]
     for p in sorted(files):
         h.update(p.relative_to(root).as_posix().encode())
         h.update(p.read_bytes())

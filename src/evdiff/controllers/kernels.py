@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 from evdiff._jit import njit
+from evdiff._tables import interp_clamped
 
 EQUAL_TORQUE, ACKERMANN, SIDE_SLIP_PID = 0, 1, 2
 
@@ -44,21 +45,7 @@ N_CSTATE = 8
 @njit(inline="always")
 def _interp(cp, n, x, col):
     """Linear interpolation in the speed schedule (column ``col``), clamped at the ends."""
-    base = C_SCHED
-    if x <= cp[base]:
-        return cp[base + col * n]
-    if x >= cp[base + n - 1]:
-        return cp[base + col * n + n - 1]
-    lo, hi = 0, n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if cp[base + mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    x0, x1 = cp[base + lo], cp[base + hi]
-    f = (x - x0) / (x1 - x0)
-    return cp[base + col * n + lo] * (1.0 - f) + cp[base + col * n + hi] * f
+    return interp_clamped(cp, C_SCHED, n, x, col)
 
 
 @njit(inline="always")

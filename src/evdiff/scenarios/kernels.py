@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 from evdiff._jit import njit
+from evdiff._tables import interp_clamped
 
 STEP, SINE, TABLE = 0, 1, 2
 
@@ -31,17 +32,4 @@ def steer_angle(sp, t):
             return 0.0
         return sp[P_AMP] * math.sin(2.0 * math.pi * sp[P_FREQ] * (t - t0))
     # TABLE: linear interpolation, held at the ends
-    n = int(sp[P_NTAB])
-    if t <= sp[P_TAB]:
-        return sp[P_TAB + n]
-    if t >= sp[P_TAB + n - 1]:
-        return sp[P_TAB + 2 * n - 1]
-    lo, hi = 0, n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if sp[P_TAB + mid] <= t:
-            lo = mid
-        else:
-            hi = mid
-    f = (t - sp[P_TAB + lo]) / (sp[P_TAB + hi] - sp[P_TAB + lo])
-    return sp[P_TAB + n + lo] * (1.0 - f) + sp[P_TAB + n + hi] * f
+    return interp_clamped(sp, P_TAB, int(sp[P_NTAB]), t, 1)
