@@ -247,7 +247,9 @@ def bench_cold_start(repeats: int) -> dict:
 # -- 5. sweep throughput ---------------------------------------------------------------------
 def sweep_spec(quick: bool) -> dict:
     amps = [0.03, 0.05, 0.07, 0.09] if quick else [0.03, 0.05, 0.07, 0.09, 0.11]
-    speeds = [12.0, 15.0, 18.0] if quick else [12.0, 14.0, 16.0, 18.0]
+    # 120 runs (~1 s on 2 workers) in the full set: with the 60 of earlier versions a
+    # scheduling hiccup of a few tens of ms on this shared machine moved the Dask ratio by ~0.1
+    speeds = [12.0, 15.0, 18.0] if quick else [11.0, 12.0, 13.0, 14.0, 15.0, 16.0, 17.0, 18.0]
     return {"name": "benchmark", "vehicle": "fsae-ev", "controllers": ["equal-torque", "ackermann", "side-slip-pid"],
             "scenario": {"kind": "sine", "amplitude_rad": 0.1, "frequency_Hz": 1.0 / 6.0, "onset_s": 0.0,
                          "speed_mps": SPEED_MPS, "duration_s": DURATION_S},
