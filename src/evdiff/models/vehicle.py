@@ -99,13 +99,21 @@ def pack_vehicle(vehicle, tyre) -> np.ndarray:
 
 
 @njit(inline="always")
-def limit_torque(vp, t_cmd, omega):
-    """Motor limits at the wheel: torque cap, peak power |T w| <= Pmax, and no negative
-    torque if the motor cannot regenerate."""
+def motor_torque_limit(vp, omega):
+    """The largest |torque| (N m) a motor can give at wheel speed ``omega`` (rad/s): its
+    torque cap, or its peak power over the speed, |T w| <= Pmax, whichever is smaller."""
     cap = vp[V_TCAP]
     w = abs(omega)
     if w * cap > vp[V_PMAX]:
         cap = vp[V_PMAX] / w
+    return cap
+
+
+@njit(inline="always")
+def limit_torque(vp, t_cmd, omega):
+    """Motor limits at the wheel: :func:`motor_torque_limit`, and no negative torque if
+    the motor cannot regenerate."""
+    cap = motor_torque_limit(vp, omega)
     t = min(max(t_cmd, -cap), cap)
     if vp[V_REGEN] == 0.0 and t * omega < 0.0:
         t = 0.0
@@ -288,6 +296,21 @@ def spin_mode_rate(x, vp, tp, aux):
         if rate > lam:
             lam = rate
     return lam
+
+
+@njit
+def _motor_torque_limits(vp, omega, out):
+    for i in range(omega.size):
+        out[i] = motor_torque_limit(vp, omega[i])
+
+
+def motor_torque_limits(vehicle, omega) -> np.ndarray:
+    """:func:`motor_torque_limit` of ``vehicle``'s motors at the wheel speeds ``omega``
+    (rad/s, any shape): the kernel the simulation uses, for analysis in Python."""
+    w = np.ascontiguousarray(omega, dtype=np.float64)
+    out = np.empty(w.size)
+    _motor_torque_limits(pack_vehicle(vehicle, vehicle.magic_formula()), w.ravel(), out)
+    return out.reshape(w.shape)
 
 
 def sprung_height_above_roll_axis(vehicle) -> float:
