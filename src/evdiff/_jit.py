@@ -23,11 +23,14 @@ from pathlib import Path
 import numba
 import numba.core.options
 from numba.core import config as _numba_config
+from numba.core.caching import FunctionCache
+from numba.core.dispatcher import Dispatcher
 
 
 # the folders whose sources are compiled (kernels, and the constants they read)
 _KERNEL_FOLDERS = ("tyre", "models", "controllers", "scenarios", "simulation")
-_KERNEL_FILES = (Path(__file__).parent / "_tables.py",)  # shared kernels outside those folders
+# shared kernels and the layouts they index with, outside those folders
+_KERNEL_FILES = (Path(__file__).parent / "_tables.py", Path(__file__).parent / "layout.py")
 
 
 def _fingerprint() -> str:
@@ -91,15 +94,47 @@ _OPTIONS = {"cache": True, "fastmath": False, "nogil": True, "error_model": "num
 _HAS_NRT_OPTION = hasattr(numba.core.options.DefaultOptions, "_nrt")
 
 
+# Closures. The closed loop is built by a factory from the kernels it runs (the plant's,
+# the controller's, the driver's), which it closes over; numba compiles each such closure
+# with the kernels as constants, so the calls are direct and inlinable. numba's own cache key
+# for a closure hashes the pickled cell contents, and a pickled dispatcher carries a
+# per-process id, so a closure would compile again in every process (numba issue #6264).
+# evdiff keys a closure's cache entry on what its cells *are* instead: the module and
+# qualified name of each kernel (recursively for kernels that are closures themselves) and
+# the value of anything else. The cache folder is already keyed by the sources (above), so
+# a name stands for one compiled function.
+def _identity(obj):
+    if isinstance(obj, Dispatcher):
+        f = obj.py_func
+        return ("kernel", f.__module__, f.__qualname__, tuple(_identity(c.cell_contents) for c in f.__closure__ or ()))
+    return ("value", type(obj).__qualname__, repr(obj))
+
+
+class _ClosureCache(FunctionCache):
+    """numba's function cache with a closure key that holds across processes."""
+
+    def _index_key(self, sig, codegen):
+        f = self._py_func
+        cells = repr(tuple(_identity(c.cell_contents) for c in f.__closure__ or ())).encode()
+        return (sig, codegen.magic_tuple(),
+                (hashlib.sha256(f.__code__.co_code).hexdigest(), hashlib.sha256(cells).hexdigest()))
+
+
 def njit(func=None, *, allocates: bool = False, **kwargs):
     """Compile ``func`` with evdiff's numba options (usable with or without arguments).
 
     ``allocates=True`` keeps numba's runtime for a function that creates arrays; every other
-    kernel is compiled without it (see the reference-counting note above).
+    kernel is compiled without it (see the reference-counting note above). A closure is
+    cached under the names of the kernels it closes over (see the closures note above).
     """
     options = {**_OPTIONS, **kwargs}
     if _HAS_NRT_OPTION and not allocates:
         options["_nrt"] = False
-    if func is None:
-        return lambda f: numba.njit(**options)(f)
-    return numba.njit(**options)(func)
+
+    def compile_(f):
+        dispatcher = numba.njit(**options)(f)
+        if f.__closure__ and isinstance(dispatcher, Dispatcher) and options.get("cache"):
+            dispatcher._cache = _ClosureCache(f)
+        return dispatcher
+
+    return compile_ if func is None else compile_(func)

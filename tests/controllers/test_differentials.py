@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from evdiff.controllers import Ackermann, EqualTorque, Measurement, SideSlipPID, make_controller
-from evdiff.controllers import kernels as K
+from evdiff.controllers import side_slip_pid
+from evdiff.models.layout import MEASUREMENT
 from evdiff.scenarios import step
 from evdiff.simulation import Simulation
 
@@ -25,8 +26,8 @@ class _Fixed:
 
     def step(self, m: Measurement):
         if m.t_s < self.start:
-            return self.trim, self.trim
-        return self.t_l, self.t_r
+            return {"torque_rl_Nm": self.trim, "torque_rr_Nm": self.trim}
+        return {"torque_rl_Nm": self.t_l, "torque_rr_Nm": self.t_r}
 
 
 def test_more_torque_on_the_right_rear_yaws_left(fsae):
@@ -89,27 +90,24 @@ def test_ackermann_loops_track_their_targets_in_a_gentle_turn(fsae):
 
 
 def test_side_slip_gain_sign_comes_from_the_model(fsae):
-    c = SideSlipPID()
-    cp = c.packed(fsae)
-    n = int(cp[K.C_NSCHED])
-    gains = cp[K.C_SCHED + n:K.C_SCHED + 2 * n]
-    speeds = cp[K.C_SCHED:K.C_SCHED + n]
+    table = side_slip_pid.PARAMS.table_of(SideSlipPID().packed(fsae))
+    speeds, gains = table[:, 0], table[:, side_slip_pid.GAIN_COLUMN]
     assert np.all(gains[speeds >= 5.0] < 0)  # Z0 < 0 < Z2: more right torque lowers beta
 
 
 def test_side_slip_pid_hands_over_to_open_differential_at_low_speed(fsae):
     c = SideSlipPID()
     c.reset(vehicle=fsae, sample_time_s=1e-3, trim_torque_Nm=5.0)
-    m = np.zeros(K.N_MEAS)
-    m[K.M_VX] = m[K.M_VX_TARGET] = 3.0
-    m[K.M_W3] = m[K.M_W4] = 3.0 / fsae.wheels.radius_m
-    m[K.M_BETA] = 0.05
-    t_l, t_r = c.step(Measurement(m))
-    assert t_l == t_r  # below handover_speed_mps = 5: open differential
-    m[K.M_VX] = m[K.M_VX_TARGET] = 15.0
-    m[K.M_W3] = m[K.M_W4] = 15.0 / fsae.wheels.radius_m
-    t_l, t_r = c.step(Measurement(m))
-    assert t_r > t_l  # beta > 0 at speed: more right-rear torque lowers it (ROLL_MODEL 4)
+    def measurement(vx):
+        w = vx / fsae.wheels.radius_m
+        return Measurement(MEASUREMENT.pack({**dict.fromkeys(MEASUREMENT.names, 0.0), "vx_mps": vx,
+                                             "vx_target_mps": vx, "wheel_speed_rr_radps": w,
+                                             "wheel_speed_rl_radps": w, "side_slip_rad": 0.05}))
+
+    cmd = c.step(measurement(3.0))
+    assert cmd["torque_rl_Nm"] == cmd["torque_rr_Nm"]  # below handover_speed_mps = 5: open differential
+    cmd = c.step(measurement(15.0))
+    assert cmd["torque_rr_Nm"] > cmd["torque_rl_Nm"]  # beta > 0 at speed: more right-rear torque lowers it (ROLL_MODEL 4)
 
 
 def test_gains_come_from_the_vehicle_file_and_can_be_overridden(fsae):

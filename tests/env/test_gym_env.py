@@ -8,7 +8,7 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
-from evdiff.env import OBS_NAMES, TorqueVectoringEnv  # noqa: E402
+from evdiff.env import ACTION_NAMES, OBS_NAMES, TorqueVectoringEnv  # noqa: E402
 from evdiff.scenarios import step  # noqa: E402
 
 
@@ -28,9 +28,15 @@ def _rollout(env, policy):
             return obs, total, steps, terminated, info
 
 
+def _action(rr, rl):
+    a = np.zeros(len(ACTION_NAMES), dtype=np.float32)
+    a[ACTION_NAMES.index("torque_rr_Nm")], a[ACTION_NAMES.index("torque_rl_Nm")] = rr, rl
+    return a
+
+
 def test_right_rear_torque_yaws_left_and_episode_length():
     env = TorqueVectoringEnv(scenario=step(0.0, duration_s=1.0))
-    obs, _, steps, terminated, _ = _rollout(env, lambda o: np.array([0.0, 0.2], dtype=np.float32))
+    obs, _, steps, terminated, _ = _rollout(env, lambda o: _action(rr=0.2, rl=0.0))
     assert steps == 100 and not terminated  # 1 s at 100 Hz
     assert obs[OBS_NAMES.index("yaw_rate_radps")] > 0.05
 
@@ -40,15 +46,15 @@ def test_policy_that_brakes_the_inner_wheel_lowers_side_slip_cost():
     wheel a little against the outer one cuts the side-slip part of the cost."""
     env = TorqueVectoringEnv(scenario=step(0.05, onset_s=0.2, duration_s=3.0), yaw_rate_weight=0.0)
     i_beta = OBS_NAMES.index("side_slip_rad")
-    _, r_open, _, _, _ = _rollout(env, lambda o: np.array([0.06, 0.06], dtype=np.float32))
-    obs, r_tv, _, term, _ = _rollout(env, lambda o: np.array([-0.04, 0.16], dtype=np.float32))
+    _, r_open, _, _, _ = _rollout(env, lambda o: _action(rr=0.06, rl=0.06))
+    obs, r_tv, _, term, _ = _rollout(env, lambda o: _action(rr=0.16, rl=-0.04))
     assert not term and r_tv > r_open
     assert abs(obs[i_beta]) < 0.01
 
 
 def test_loss_of_stability_terminates_with_its_cause():
     env = TorqueVectoringEnv(scenario=step(0.0, duration_s=2.0))
-    _, _, _, terminated, info = _rollout(env, lambda o: np.array([-1.0, 1.0], dtype=np.float32))
+    _, _, _, terminated, info = _rollout(env, lambda o: _action(rr=1.0, rl=-1.0))
     assert terminated and info["cause"] in ("wheel lock", "wheel flare", "spin", "side slip beyond limit")
 
 

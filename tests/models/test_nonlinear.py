@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from evdiff.controllers import EqualTorque
+from evdiff.models import layout as L
 from evdiff.models import vehicle as V
 from evdiff.parameters.vehicle import load_vehicle
 from evdiff.scenarios import Scenario, step
@@ -61,21 +62,21 @@ def test_halving_the_step_changes_side_slip_by_less_than_1e_4(fsae, method):
 
 def _free_rolling(vehicle, arm):
     """A coasting car, its front wheels free-rolling, held at 15 m/s: integrate the plant
-    alone with the speed fixed (no drive force, so the rears are free-rolling too)."""
-    from evdiff.simulation import kernels as SK
-
+    alone (Heun at 1 ms) with the speed fixed (no drive force, so the rears are free-rolling
+    too)."""
     v = vehicle.replace(**{"wheels.rolling_resistance_arm_m": arm})
     tyre = v.magic_formula()
     vp, tp = V.pack_vehicle(v, tyre), tyre.params
     x = V.straight_running_state(v, 15.0)
-    u = np.zeros(V.N_INPUT)
-    aux, work = np.zeros(V.N_AUX), np.zeros((5, V.N_STATE))
-    V.set_inputs(u, vp, 0.0, 0.0, 0.0)
+    u, aux = np.zeros(L.N_INPUT), np.zeros(L.N_AUX)
+    k1, k2 = np.zeros(L.N_STATE), np.zeros(L.N_STATE)
+    V.apply_steer(u, vp, 0.0)
     for _ in range(3000):
-        x[V.S_VX] = 15.0  # constant speed
-        SK.rk_step(x, u, vp, tp, 1e-3, 2, work, aux, False)
-    dx = np.zeros(V.N_STATE)
-    V.vehicle_rhs(x, u, vp, tp, dx, aux)
+        x[L.S_VX] = 15.0  # constant speed
+        V.vehicle_rhs(x, u, vp, tp, k1, aux)
+        V.vehicle_rhs(x + 1e-3 * k1, u, vp, tp, k2, aux)
+        x += 0.5e-3 * (k1 + k2)
+    V.vehicle_rhs(x, u, vp, tp, k1, aux)
     return v, tyre, aux
 
 
@@ -83,18 +84,18 @@ def test_free_rolling_wheel_has_no_slip(fsae):
     """The slip ratio uses the rolling radius R of E19 (wheels.radius_m): with the same R
     in E7 a free-rolling wheel carries no force and has zero slip."""
     _, _, aux = _free_rolling(fsae, arm=0.0)
-    assert np.max(np.abs(aux[V.A_KAPPA:V.A_KAPPA + 4])) < 1e-4
-    assert np.max(np.abs(aux[V.A_KAPPA:V.A_KAPPA + 4])) < 1e-9
+    assert np.max(np.abs(aux[L.A_KAPPA:L.A_KAPPA + 4])) < 1e-4
+    assert np.max(np.abs(aux[L.A_KAPPA:L.A_KAPPA + 4])) < 1e-9
 
 
 def test_rolling_resistance_slip_is_what_E19_predicts(fsae):
     v, tyre, aux = _free_rolling(fsae, arm=0.003)
     for i in range(4):
-        fz = aux[V.A_FZ + i]
+        fz = aux[L.A_FZ + i]
         kx = float(tyre.slip_stiffness(fz))
         expected = -fz * 0.003 / (v.wheels.radius_m * kx)  # Fx R = -Fz a in steady state
-        assert aux[V.A_KAPPA + i] == pytest.approx(expected, rel=2e-2)
-        assert abs(aux[V.A_KAPPA + i]) > 1e-4  # the resistance is visible
+        assert aux[L.A_KAPPA + i] == pytest.approx(expected, rel=2e-2)
+        assert abs(aux[L.A_KAPPA + i]) > 1e-4  # the resistance is visible
 
 
 def test_steady_turn_lateral_force_balances_centripetal(fsae):

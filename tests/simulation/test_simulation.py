@@ -35,7 +35,7 @@ class PlainPythonOpenDiff:
     def step(self, m):
         self.calls += 1
         t = self.trim + 200.0 * (m.vx_target_mps - m.vx_mps)
-        return t, t
+        return {"torque_rl_Nm": t, "torque_rr_Nm": t}
 
 
 def test_user_controller_runs_through_the_python_path(fsae):
@@ -52,10 +52,25 @@ def test_user_controller_runs_through_the_python_path(fsae):
 def test_non_finite_user_torque_is_refused_with_the_time(fsae):
     class Bad(PlainPythonOpenDiff):
         def step(self, m):
-            return (float("nan"), 0.0) if m.t_s > 0.1 else (0.0, 0.0)
+            return {"torque_rl_Nm": float("nan") if m.t_s > 0.1 else 0.0, "torque_rr_Nm": 0.0}
 
-    with pytest.raises(ValueError, match=r"non-finite torque at t = 0.10"):
+    with pytest.raises(ValueError, match=r"non-finite torque at t = 0.10.* torque_rl_Nm"):
         Simulation(fsae, Bad(), step(0.0, duration_s=1.0)).solve()
+
+
+@pytest.mark.parametrize("returned, message", [
+    ((1.0, 2.0), "returns the torque of each motor by name"),
+    ({"torque_rl_Nm": 1.0}, "motors are torque_rr_Nm, torque_rl_Nm"),
+    ({"torque_rl_Nm": 1.0, "torque_rr_Nm": 1.0, "torque_fl_Nm": 0.0}, "motors are"),
+])
+def test_torques_cross_by_name_only(fsae, returned, message):
+    """No positional torques: a tuple, a missing or an extra motor is refused."""
+    class Positional(PlainPythonOpenDiff):
+        def step(self, m):
+            return returned
+
+    with pytest.raises(ValueError, match=message):
+        Simulation(fsae, Positional(), step(0.0, duration_s=0.1)).solve()
 
 
 def test_sample_time_and_log_rate(fsae):

@@ -8,7 +8,7 @@ import math
 import pandas as pd
 import pytest
 
-from evdiff.controllers.controller import make_controller
+from evdiff.controllers import make_controller
 from evdiff.metrics import compute_metrics
 from evdiff.parameters.vehicle import load_vehicle
 from evdiff.scenarios import Scenario

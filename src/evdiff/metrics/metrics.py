@@ -13,7 +13,37 @@ inverter losses are not modelled.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
+
+
+class Metric(NamedTuple):
+    name: str
+    kind: str  # 'float', 'bool' or 'string' (how a results table stores it)
+    unit: str
+    description: str
+
+
+METRICS: tuple[Metric, ...] = (
+    Metric("e_beta", "float", "rad", "mean |beta* - beta| over the window, beta* = 0 (E34)"),
+    Metric("e_r", "float", "rad/s", "mean |r* - r| over the window, r* = vx delta / l (E35, E36)"),
+    Metric("window_start_s", "float", "s", "start of the metric window"),
+    Metric("window_end_s", "float", "s", "end of the metric window"),
+    Metric("window_complete", "bool", "-", "the run lived to the end of the window"),
+    Metric("stable", "bool", "-", "the run never lost stability"),
+    Metric("cause", "string", "-", "how the run ended ('stable', 'spin', 'wheel lock', ...)"),
+    Metric("t_loss", "float", "s", "when stability was lost, -1 if never"),
+    Metric("peak_abs_beta", "float", "rad", "largest |beta| in the window"),
+    Metric("peak_abs_yaw_rate_error", "float", "rad/s", "largest |r* - r| in the window"),
+    Metric("peak_inner_slip_ratio", "float", "-", "inner driven wheel's slip ratio of largest size in the window"),
+    Metric("min_vx", "float", "m/s", "lowest forward speed"),
+    Metric("peak_abs_torque_difference", "float", "N m", "largest |T_RR - T_RL|"),
+    *(Metric(f"energy_{what}_{w}_J", "float", "J", f"mechanical energy {what} by the motor of wheel {w}")
+      for w in ("rl", "rr") for what in ("drawn", "regen")),
+)
+"""Every number :func:`compute_metrics` returns, in its order: the one declaration the
+results tables (sweeps) take their columns from."""
 
 
 def _trapz(y, x):
@@ -23,7 +53,8 @@ def _trapz(y, x):
 
 
 def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
-    """Metrics of a :class:`~evdiff.solution.Solution`; all values finite floats/bools."""
+    """Metrics of a :class:`~evdiff.solution.Solution` (the keys of :data:`METRICS`, in
+    order); all values finite floats, bools or text."""
     t = sol.t
     if window is None:
         window = sol.scenario.window if sol.scenario is not None else (float(t[0]), float(t[-1]))

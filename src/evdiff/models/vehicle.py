@@ -2,20 +2,12 @@
 integrates, written once as scalar code and compiled with numba.
 
 Body frame at the mass centre, ISO 8855 (x forward, y left, z up). Wheels 1 FL, 2 FR,
-3 RR, 4 RL; index ``i`` below is wheel ``i + 1``. Roll ``phi > 0``: right side down.
+3 RR, 4 RL; index ``i`` below is wheel ``i + 1``. Roll ``phi > 0``: right side down. The
+state, inputs and outputs are declared in :mod:`evdiff.models.layout`.
 
-States (``x``, length :data:`N_STATE`)::
-
-    X, Y, psi            global pose (m, m, rad)
-    vx, vy, r            body velocities (m/s) and yaw rate (rad/s)
-    phi, p               roll angle (rad) and roll rate (rad/s)
-    w1, w2, w3, w4       wheel spin speeds (rad/s)
-    T3, T4               motor torques at the rear wheels (N m; states only with a motor lag)
-    ax_lag, ay_lag       accelerations entering the load transfer E10 (m/s^2, lagged)
-
-Inputs (``u``): front steer delta (rad), commanded torque of wheel 3 (RR) and 4 (RL), N m,
-and, derived from delta by :func:`set_inputs` once per sample (the steer is held over a
-control period), the two front-wheel angles and their cosines and sines.
+The right-hand side is two kernels (see :mod:`evdiff.models.plant`): :func:`outputs`, the
+tyre forces, loads and accelerations at a state under the held steer, and
+:func:`derivatives`, which adds the motor torques; :func:`vehicle_rhs` is both.
 
 The normal loads E10 need ax and ay, which depend on the tyre forces, which depend on the
 loads. Rather than iterate, ax and ay enter E10 through a first-order lag with the
@@ -30,72 +22,64 @@ import math
 import numpy as np
 
 from evdiff._jit import njit
+from evdiff.models.layout import (
+    A_AX, A_AY, A_ALPHA, A_DELTA, A_FX, A_FY, A_FZ, A_GAMMA, A_KAPPA, A_PDOT, A_RDOT, A_TQ3, A_TQ4,
+    C_RL, C_RR, CAUSE_FLARE, CAUSE_LOCK, CAUSE_NONFINITE, CAUSE_SIDE_SLIP, CAUSE_SPEED, CAUSE_SPIN,
+    D_STEER, D_VX_TARGET, LIM_KAPPA_FLARE, LIM_KAPPA_LOCK, LIM_TAN_BETA, LIM_VX_FRAC, LIM_YAW,
+    M_AX, M_AY, M_BETA, M_DELTA, M_P, M_PHI, M_R, M_T, M_VX, M_VX_TARGET, M_VY, M_W1, N_STATE,
+    S_AX, S_AY, S_P, S_PHI, S_PSI, S_R, S_T3, S_T4, S_VX, S_VY, S_W1, S_W3, S_W4, S_X, S_Y, STABLE,
+    U_C1, U_C2, U_D1, U_D2, U_DELTA, U_S1, U_S2, U_T3, U_T4, V_ACK, V_ARR, V_CDF, V_CDR, V_CF,
+    V_CGF, V_CGR, V_CR, V_DF, V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF, V_HUR, V_IX, V_IZ, V_JF,
+    V_JR, V_KF, V_KR, V_LF, V_LR, V_M, V_MS, V_MUF, V_MUR, V_PMAX, V_PRES, V_REGEN, V_RW, V_SIDE_L,
+    V_SIDE_R, V_TAUA, V_TAUM, V_TCAP, VEHICLE,
+)
+from evdiff.models.plant import Plant
 from evdiff.tyre.mf61 import mf_fx_fy, mf_slip_stiffness
 
 G = 9.81  # m/s^2
 
-# --- state layout -------------------------------------------------------------------
-S_X, S_Y, S_PSI, S_VX, S_VY, S_R, S_PHI, S_P = 0, 1, 2, 3, 4, 5, 6, 7
-S_W1, S_W2, S_W3, S_W4 = 8, 9, 10, 11
-S_T3, S_T4 = 12, 13
-S_AX, S_AY = 14, 15
-N_STATE = 16
-STATE_NAMES = (
-    "x_m", "y_m", "heading_rad", "vx_mps", "vy_mps", "yaw_rate_radps", "roll_rad",
-    "roll_rate_radps", "wheel_speed_fl_radps", "wheel_speed_fr_radps", "wheel_speed_rr_radps",
-    "wheel_speed_rl_radps", "torque_rr_state_Nm", "torque_rl_state_Nm", "ax_lag_mps2", "ay_lag_mps2",
-)
-
-# --- inputs -------------------------------------------------------------------------
-U_DELTA, U_T3, U_T4 = 0, 1, 2
-U_D1, U_D2, U_C1, U_S1, U_C2, U_S2 = 3, 4, 5, 6, 7, 8  # derived by set_inputs
-N_INPUT = 9
-
-# --- auxiliary outputs written by the right-hand side (per wheel: index + i) ----------
-A_FX, A_FY, A_FZ, A_KAPPA, A_ALPHA, A_GAMMA, A_DELTA = 0, 4, 8, 12, 16, 20, 24
-A_TQ3, A_TQ4, A_AX, A_AY, A_RDOT = 28, 29, 30, 31, 32
-N_AUX = 33
-
-# --- packed vehicle parameters ------------------------------------------------------
-(V_M, V_LF, V_LR, V_DF, V_DR, V_H, V_IX, V_IZ, V_MS, V_MUF, V_MUR, V_HUF, V_HUR,
- V_KF, V_KR, V_CF, V_CR, V_EF, V_ER, V_CDF, V_CDR, V_CGF, V_CGR, V_GRAV, V_HS,
- V_RW, V_JF, V_JR, V_ARR, V_ACK, V_PMAX, V_TCAP, V_TAUM, V_REGEN, V_TAUA,
- V_PRES, V_SIDE_L, V_SIDE_R) = range(38)
-N_VPARAM = 38
-
 VX_FLOOR = 0.5  # m/s: slip denominators never go below this (the simulator refuses < 1 m/s)
+V_MIN_VALID = 1.0  # m/s: below this the slip ratio's denominator and the spin-mode rate blow up
 
 
 def pack_vehicle(vehicle, tyre) -> np.ndarray:
     """Pack a :class:`~evdiff.parameters.vehicle.Vehicle` and its tyre into the float64
-    array the compiled kernels read."""
+    array the compiled kernels read (:data:`evdiff.models.layout.VEHICLE`)."""
     c, s, w, pt = vehicle.chassis, vehicle.suspension, vehicle.wheels, vehicle.powertrain
-    vp = np.zeros(N_VPARAM)
-    vp[V_M], vp[V_LF], vp[V_LR] = c.mass_kg, c.lf_m, c.lr_m
-    vp[V_DF], vp[V_DR], vp[V_H] = c.track_front_m, c.track_rear_m, c.cg_height_m
-    vp[V_IX], vp[V_IZ] = c.roll_inertia_kgm2, c.yaw_inertia_kgm2
-    vp[V_MS] = c.sprung_mass_kg
-    vp[V_MUF], vp[V_MUR] = c.unsprung_mass_front_kg, c.unsprung_mass_rear_kg
-    vp[V_HUF], vp[V_HUR] = c.unsprung_cg_height_front_m, c.unsprung_cg_height_rear_m
     k, cr = s.roll_stiffness_Nm_per_rad, s.roll_damping_Nms_per_rad
-    vp[V_KF], vp[V_KR] = k * s.roll_stiffness_front_fraction, k * (1 - s.roll_stiffness_front_fraction)
-    vp[V_CF], vp[V_CR] = cr * s.roll_damping_front_fraction, cr * (1 - s.roll_damping_front_fraction)
-    vp[V_EF], vp[V_ER] = s.roll_centre_height_front_m, s.roll_centre_height_rear_m
-    vp[V_CDF], vp[V_CDR] = s.roll_steer_front_rad_per_rad, s.roll_steer_rear_rad_per_rad
-    vp[V_CGF], vp[V_CGR] = s.camber_per_roll_front_rad_per_rad, s.camber_per_roll_rear_rad_per_rad
-    vp[V_GRAV] = 1.0 if s.gravity_roll_moment else 0.0
-    vp[V_HS] = sprung_height_above_roll_axis(vehicle)
-    vp[V_RW], vp[V_JF], vp[V_JR] = w.radius_m, w.spin_inertia_front_kgm2, w.spin_inertia_rear_kgm2
-    vp[V_ARR] = w.rolling_resistance_arm_m
-    vp[V_ACK] = 1.0 if vehicle.steering.mode == "ackermann" else 0.0
-    vp[V_PMAX], vp[V_TCAP], vp[V_TAUM] = pt.peak_power_W, pt.torque_cap_Nm, pt.time_constant_s
-    vp[V_REGEN] = 1.0 if pt.regenerative else 0.0
-    vp[V_TAUA] = s.load_transfer_time_constant_s
-    vp[V_PRES] = vehicle.tyre.pressure_Pa if vehicle.tyre.pressure_Pa else tyre.inflation_pressure
     # the .tir describes a tyre measured on one side; wheels on the other side mirror it
     left = 1.0 if tyre.tyre_side == "left" else -1.0
-    vp[V_SIDE_L], vp[V_SIDE_R] = left, -left
-    return vp
+    return VEHICLE.pack({
+        "mass_kg": c.mass_kg, "lf_m": c.lf_m, "lr_m": c.lr_m,
+        "track_front_m": c.track_front_m, "track_rear_m": c.track_rear_m, "cg_height_m": c.cg_height_m,
+        "roll_inertia_kgm2": c.roll_inertia_kgm2, "yaw_inertia_kgm2": c.yaw_inertia_kgm2,
+        "sprung_mass_kg": c.sprung_mass_kg,
+        "unsprung_mass_front_kg": c.unsprung_mass_front_kg, "unsprung_mass_rear_kg": c.unsprung_mass_rear_kg,
+        "unsprung_cg_height_front_m": c.unsprung_cg_height_front_m,
+        "unsprung_cg_height_rear_m": c.unsprung_cg_height_rear_m,
+        "roll_stiffness_front_Nm_per_rad": k * s.roll_stiffness_front_fraction,
+        "roll_stiffness_rear_Nm_per_rad": k * (1 - s.roll_stiffness_front_fraction),
+        "roll_damping_front_Nms_per_rad": cr * s.roll_damping_front_fraction,
+        "roll_damping_rear_Nms_per_rad": cr * (1 - s.roll_damping_front_fraction),
+        "roll_centre_height_front_m": s.roll_centre_height_front_m,
+        "roll_centre_height_rear_m": s.roll_centre_height_rear_m,
+        "roll_steer_front_rad_per_rad": s.roll_steer_front_rad_per_rad,
+        "roll_steer_rear_rad_per_rad": s.roll_steer_rear_rad_per_rad,
+        "camber_per_roll_front_rad_per_rad": s.camber_per_roll_front_rad_per_rad,
+        "camber_per_roll_rear_rad_per_rad": s.camber_per_roll_rear_rad_per_rad,
+        "gravity_roll_moment": 1.0 if s.gravity_roll_moment else 0.0,
+        "sprung_height_above_roll_axis_m": sprung_height_above_roll_axis(vehicle),
+        "wheel_radius_m": w.radius_m,
+        "spin_inertia_front_kgm2": w.spin_inertia_front_kgm2, "spin_inertia_rear_kgm2": w.spin_inertia_rear_kgm2,
+        "rolling_resistance_arm_m": w.rolling_resistance_arm_m,
+        "ackermann_steering": 1.0 if vehicle.steering.mode == "ackermann" else 0.0,
+        "peak_power_W": pt.peak_power_W, "torque_cap_Nm": pt.torque_cap_Nm,
+        "motor_time_constant_s": pt.time_constant_s,
+        "regenerative": 1.0 if pt.regenerative else 0.0,
+        "load_transfer_time_constant_s": s.load_transfer_time_constant_s,
+        "tyre_pressure_Pa": vehicle.tyre.pressure_Pa if vehicle.tyre.pressure_Pa else tyre.inflation_pressure,
+        "tyre_side_left": left, "tyre_side_right": -left,
+    })
 
 
 @njit(inline="always")
@@ -141,19 +125,25 @@ def front_steer(vp, delta):
 
 
 @njit
-def set_inputs(u, vp, delta, torque_rr, torque_rl):
-    """Fill the input vector: steer, commanded rear torques, and the front-wheel angles
-    (Ackermann split) with their cosines and sines, which the right-hand side reuses."""
+def apply_steer(u, vp, delta):
+    """The steer input and the front-wheel angles (Ackermann split) with their cosines and
+    sines, which every evaluation of the held period reuses."""
     u[U_DELTA] = delta
-    u[U_T3] = torque_rr
-    u[U_T4] = torque_rl
     u[U_D1], u[U_C1], u[U_S1], u[U_D2], u[U_C2], u[U_S2] = front_steer(vp, delta)
 
 
 @njit
-def vehicle_rhs(x, u, vp, tp, dx, aux):
-    """Time derivative ``dx`` of the state ``x`` under inputs ``u``; fills ``aux`` with
-    the tyre forces, loads, slips and accelerations (for logging). Returns nothing."""
+def apply_command(u, vp, cmd):
+    """The motor torque command (:data:`~evdiff.models.layout.COMMAND`) into the input."""
+    u[U_T3] = cmd[C_RR]
+    u[U_T4] = cmd[C_RL]
+
+
+@njit
+def outputs(x, u, vp, tp, aux):
+    """Tyre forces, normal loads, slips and the body accelerations at state ``x`` under the
+    held steer of ``u`` (E3, E5-E10, E2 divided through): everything of the right-hand side
+    that the motor torques do not change. Fills ``aux``."""
     m, lf, lr = vp[V_M], vp[V_LF], vp[V_LR]
     df, dr, h = vp[V_DF], vp[V_DR], vp[V_H]
     l = lf + lr
@@ -182,21 +172,6 @@ def vehicle_rhs(x, u, vp, tp, dx, aux):
     aux[A_DELTA + 2] = vp[V_CDR] * phi
     aux[A_DELTA + 3] = vp[V_CDR] * phi
 
-    # --- motor torques at the rear wheels (E20: applied; optional first-order lag) ---
-    t3c = limit_torque(vp, u[U_T3], x[S_W3])
-    t4c = limit_torque(vp, u[U_T4], x[S_W4])
-    if vp[V_TAUM] > 0.0:
-        t3 = limit_torque(vp, x[S_T3], x[S_W3])
-        t4 = limit_torque(vp, x[S_T4], x[S_W4])
-        dx[S_T3] = (t3c - x[S_T3]) / vp[V_TAUM]
-        dx[S_T4] = (t4c - x[S_T4]) / vp[V_TAUM]
-    else:
-        t3, t4 = t3c, t4c
-        dx[S_T3] = 0.0
-        dx[S_T4] = 0.0
-    aux[A_TQ3] = t3
-    aux[A_TQ4] = t4
-
     rw = vp[V_RW]
     sum_fx = 0.0
     sum_fy = 0.0
@@ -209,13 +184,11 @@ def vehicle_rhs(x, u, vp, tp, dx, aux):
             yi = 0.5 * df if i == 0 else -0.5 * df
             lever = h - vp[V_EF]  # -z_i of E3c: CG height above the front roll centre
             gamma = vp[V_CGF] * phi
-            j_spin = vp[V_JF]
         else:
             xi = -lr
             yi = -0.5 * dr if i == 2 else 0.5 * dr
             lever = h - vp[V_ER]
             gamma = vp[V_CGR] * phi
-            j_spin = vp[V_JR]
         di = aux[A_DELTA + i]
         if di == 0.0:  # unsteered wheel: skip two transcendentals, same numbers
             cd, sd = 1.0, 0.0
@@ -251,35 +224,115 @@ def vehicle_rhs(x, u, vp, tp, dx, aux):
         sum_fy += fyb
         mz += xi * fyb - yi * fxb  # E3d
         mx += lever * fyb          # E3c
-        # wheel spin (E19); rolling resistance opposes the spin, smoothed through w = 0
-        w = x[S_W1 + i]
-        t_drive = t3 if i == 2 else (t4 if i == 3 else 0.0)
-        rr = vp[V_ARR] * fz * w / max(abs(w), 1.0)
-        dx[S_W1 + i] = (t_drive - fx * rw - rr) / j_spin
 
     # roll spring, damper (E4) and the sprung weight's moment when it moves sideways
     mx += -(vp[V_KF] + vp[V_KR]) * phi - (vp[V_CF] + vp[V_CR]) * p
     mx += vp[V_GRAV] * vp[V_MS] * G * vp[V_HS] * math.sin(phi)
 
-    ax = sum_fx / m
-    ay = sum_fy / m
+    aux[A_AX] = sum_fx / m
+    aux[A_AY] = sum_fy / m
+    aux[A_RDOT] = mz / vp[V_IZ]
+    aux[A_PDOT] = mx / vp[V_IX]
+
+
+@njit
+def derivatives(x, u, vp, tp, aux, dx):
+    """Time derivative ``dx`` of the state from :func:`outputs`' ``aux`` and the commanded
+    motor torques of ``u`` (E2, E19, E20); writes the applied torques into ``aux``."""
+    # --- motor torques at the rear wheels (E20: applied; optional first-order lag) ---
+    t3c = limit_torque(vp, u[U_T3], x[S_W3])
+    t4c = limit_torque(vp, u[U_T4], x[S_W4])
+    if vp[V_TAUM] > 0.0:
+        t3 = limit_torque(vp, x[S_T3], x[S_W3])
+        t4 = limit_torque(vp, x[S_T4], x[S_W4])
+        dx[S_T3] = (t3c - x[S_T3]) / vp[V_TAUM]
+        dx[S_T4] = (t4c - x[S_T4]) / vp[V_TAUM]
+    else:
+        t3, t4 = t3c, t4c
+        dx[S_T3] = 0.0
+        dx[S_T4] = 0.0
+    aux[A_TQ3] = t3
+    aux[A_TQ4] = t4
+
+    # wheel spin (E19); rolling resistance opposes the spin, smoothed through w = 0
+    rw = vp[V_RW]
+    for i in range(4):
+        j_spin = vp[V_JF] if i < 2 else vp[V_JR]
+        w = x[S_W1 + i]
+        t_drive = t3 if i == 2 else (t4 if i == 3 else 0.0)
+        rr = vp[V_ARR] * aux[A_FZ + i] * w / max(abs(w), 1.0)
+        dx[S_W1 + i] = (t_drive - aux[A_FX + i] * rw - rr) / j_spin
+
+    vx, vy, r = x[S_VX], x[S_VY], x[S_R]
+    ax, ay = aux[A_AX], aux[A_AY]
     # rigid body (E2)
     dx[S_VX] = ax + r * vy
     dx[S_VY] = ay - r * vx
-    dx[S_R] = mz / vp[V_IZ]
-    dx[S_PHI] = p
-    dx[S_P] = mx / vp[V_IX]
+    dx[S_R] = aux[A_RDOT]
+    dx[S_PHI] = x[S_P]
+    dx[S_P] = aux[A_PDOT]
     # global pose
     psi = x[S_PSI]
     dx[S_X] = vx * math.cos(psi) - vy * math.sin(psi)
     dx[S_Y] = vx * math.sin(psi) + vy * math.cos(psi)
     dx[S_PSI] = r
     # accelerations seen by the load transfer, lagged (module docstring)
-    dx[S_AX] = (ax - ax_l) / vp[V_TAUA]
-    dx[S_AY] = (ay - ay_l) / vp[V_TAUA]
-    aux[A_AX] = ax
-    aux[A_AY] = ay
-    aux[A_RDOT] = dx[S_R]
+    dx[S_AX] = (ax - x[S_AX]) / vp[V_TAUA]
+    dx[S_AY] = (ay - x[S_AY]) / vp[V_TAUA]
+
+
+@njit
+def vehicle_rhs(x, u, vp, tp, dx, aux):
+    """The whole right-hand side: :func:`outputs` then :func:`derivatives`. Time
+    derivative ``dx`` of the state ``x`` under inputs ``u``; fills ``aux``."""
+    outputs(x, u, vp, tp, aux)
+    derivatives(x, u, vp, tp, aux, dx)
+
+
+@njit
+def measure(x, u, aux, drv, t, meas):
+    """What the controllers see at a sample: the true states (PAPER.md section 5: no
+    estimation error), the accelerations of :func:`outputs` at that very state, and the
+    driver's steer and target speed."""
+    meas[M_T] = t
+    meas[M_VX] = x[S_VX]
+    meas[M_VY] = x[S_VY]
+    meas[M_BETA] = math.atan(x[S_VY] / max(x[S_VX], 1e-3))  # = atan2, the denominator is > 0
+    meas[M_R] = x[S_R]
+    meas[M_DELTA] = drv[D_STEER]
+    meas[M_VX_TARGET] = drv[D_VX_TARGET]
+    for i in range(4):
+        meas[M_W1 + i] = x[S_W1 + i]
+    meas[M_AX] = aux[A_AX]
+    meas[M_AY] = aux[A_AY]
+    meas[M_PHI] = x[S_PHI]
+    meas[M_P] = x[S_P]
+
+
+@njit
+def loss_cause(x, aux, lim, vx_target):
+    """First loss-of-stability cause that holds for the state and its outputs (STABLE if
+    none): a non-finite state, a speed collapse, a spin, side slip beyond the limit, a
+    locked or flared wheel."""
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return CAUSE_NONFINITE
+    vx = x[S_VX]
+    if vx < max(lim[LIM_VX_FRAC] * vx_target, V_MIN_VALID):
+        return CAUSE_SPEED
+    if abs(x[S_R]) > lim[LIM_YAW]:
+        return CAUSE_SPIN
+    # |atan2(vy, vx)| > limit with vx > 0 (checked above) is |vy| > tan(limit) vx: the
+    # same test without a transcendental per sample
+    if abs(x[S_VY]) > lim[LIM_TAN_BETA] * vx:
+        return CAUSE_SIDE_SLIP
+    for i in range(4):
+        k = aux[A_KAPPA + i]
+        if k < -lim[LIM_KAPPA_LOCK]:
+            return CAUSE_LOCK
+        if k > lim[LIM_KAPPA_FLARE]:
+            return CAUSE_FLARE
+    return STABLE
 
 
 @njit
@@ -296,6 +349,20 @@ def spin_mode_rate(x, vp, tp, aux):
         if rate > lam:
             lam = rate
     return lam
+
+
+@njit
+def end_period(x, u, vp, aux):
+    """Without a motor lag the torque states just record what was applied (E20)."""
+    if vp[V_TAUM] <= 0.0:
+        x[S_T3] = aux[A_TQ3]
+        x[S_T4] = aux[A_TQ4]
+
+
+ROLL_MODEL = Plant(outputs=outputs, derivatives=derivatives, apply_steer=apply_steer,
+                   apply_command=apply_command, measure=measure, loss_cause=loss_cause,
+                   stiffness=spin_mode_rate, end_period=end_period)
+"""The paper's car as a :class:`~evdiff.models.plant.Plant`: the nonlinear roll model."""
 
 
 @njit

@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import functools
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator, model_validator
 
 from evdiff._yamlfile import line_of, problem, read_yaml
+from evdiff.controllers import registry
 from evdiff.errors import VehicleFileError
 
 PRESET_DIR = Path(__file__).parent / "presets"
@@ -111,54 +112,22 @@ class Tyre(_Section):
     pressure_Pa: float | None = Field(default=None, gt=0, description="inflation pressure; None = the file's INFLPRES")
 
 
-class SpeedUnit(_Section):
-    """PID from (vx* - vx) to the base torque of each rear wheel."""
-
-    kp_Nm_per_mps: float
-    ki_Nm_per_m: float
-    kd_Nms2_per_m: float = 0.0
-
-
-class AckermannGains(_Section):
-    """Per-wheel PI loops on (w* - w), E1."""
-
-    kp_Nms_per_rad: float
-    ki_Nm_per_rad: float
-    speed_source: Literal["demanded", "measured"] = Field(description="which speed feeds vr in E1")
-
-
-class SideSlipGains(_Section):
-    """Side-slip PID (E25-E30), gains per unit of the scheduled plant gain Z0 R / Z2."""
-
-    kp: float = Field(description="proportional gain, dimensionless (times Z0 R/Z2)")
-    ki_per_s: float = Field(description="integral gain (1/s), times Z0 R/Z2; 1/ki is the design time constant")
-    kd_s: float = Field(description="derivative gain (s), times Z0 R/Z2")
-    feedforward: bool = Field(description="add the zero-side-slip torque difference dT* (E24)")
-    handover_speed_mps: float = Field(ge=0, description="below this, fade to an open differential")
-    handover_width_mps: float = Field(gt=0, description="width of the linear fade")
-    max_torque_difference_Nm: float = Field(gt=0, description="|dT| limit of the side-slip unit")
-    derivative_filter_s: float = Field(ge=0, description="time constant of the D-term filter")
+def _controllers_model():
+    """The ``controllers`` section: the sample time and the settings section of every
+    registered controller (built from the registry, so adding a controller adds its
+    section here without touching this file). A section whose values all have defaults may
+    be left out of a file."""
+    version = registry.version()
+    if _CONTROLLERS_MODEL.get("version") != version:
+        fields = {"sample_time_s": (float, Field(gt=0, description="controller sampling time ts"))}
+        for name, model in registry.sections().items():
+            optional = all(not f.is_required() for f in model.model_fields.values())
+            fields[name] = (model, Field(default_factory=model) if optional else ...)
+        _CONTROLLERS_MODEL.update(version=version, model=create_model("Controllers", __base__=_Section, **fields))
+    return _CONTROLLERS_MODEL["model"]
 
 
-class SlipLimit(_Section):
-    """Optional wheel-slip limiter on both rear motors, for every method (not in the paper).
-
-    Each sample, the slip ratio of a driven wheel is measured from its speed and its
-    wheel-centre speed vx -/+ (dr/2) r; when a torque pushes the slip beyond
-    ``slip_ratio`` (driving) or below ``-slip_ratio`` (braking), the torque fades
-    linearly to zero over the next ``fade_width`` of slip."""
-
-    enabled: bool = Field(default=False, description="off: the paper's controllers have no slip limit")
-    slip_ratio: float = Field(default=0.1, gt=0, lt=1, description="|slip| where the fade starts")
-    fade_width: float = Field(default=0.05, gt=0, lt=1, description="slip over which the torque fades to 0")
-
-
-class Controllers(_Section):
-    sample_time_s: float = Field(gt=0, description="controller sampling time ts")
-    speed: SpeedUnit
-    ackermann: AckermannGains
-    side_slip: SideSlipGains
-    slip_limit: SlipLimit = Field(default_factory=SlipLimit)
+_CONTROLLERS_MODEL: dict = {}
 
 
 class Vehicle(_Section):
@@ -173,8 +142,14 @@ class Vehicle(_Section):
     steering: Steering
     powertrain: Powertrain
     tyre: Tyre
-    controllers: Controllers
+    controllers: Any = Field(description="controller settings: sample_time_s and one section per controller")
     base_dir: str | None = Field(default=None, description="folder relative tyre paths are taken from (set by the loader)")
+
+    @field_validator("controllers", mode="before")
+    @classmethod
+    def _controllers(cls, value):
+        model = _controllers_model()
+        return value if isinstance(value, model) else model.model_validate(value)
 
     @property
     def wheelbase_m(self) -> float:

@@ -79,16 +79,11 @@ class Scenario(BaseModel):
         return self.duration_s if self.duration_s is not None else self.window[1]
 
     def packed(self) -> np.ndarray:
-        """The float64 vector the compiled steering function reads."""
-        kind = {"step": K.STEP, "sine": K.SINE, "table": K.TABLE}[self.kind]
-        n = len(self.times_s) if self.kind == "table" else 0
-        sp = np.zeros(K.N_SPARAM_FIXED + 2 * n)
-        sp[K.P_KIND], sp[K.P_AMP], sp[K.P_ONSET] = kind, self.amplitude_rad, self.onset_s
-        sp[K.P_RAMP], sp[K.P_FREQ], sp[K.P_NTAB] = self.ramp_s, self.frequency_Hz, n
-        if n:
-            sp[K.P_TAB:K.P_TAB + n] = self.times_s
-            sp[K.P_TAB + n:] = self.steer_rad
-        return sp
+        """The float64 vector the compiled driver reads (:data:`~evdiff.scenarios.kernels.PARAMS`)."""
+        table = np.column_stack([self.times_s, self.steer_rad]) if self.kind == "table" else None
+        return K.PARAMS.pack({"kind": K.KINDS.index(self.kind), "amplitude_rad": self.amplitude_rad,
+                              "onset_s": self.onset_s, "ramp_s": self.ramp_s, "frequency_Hz": self.frequency_Hz,
+                              "speed_mps": self.speed_mps}, table)
 
     def steer(self, t):
         """Steer angle (rad) at time(s) ``t``."""

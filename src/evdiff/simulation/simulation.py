@@ -1,27 +1,30 @@
 """``Simulation(vehicle, controller, scenario)``: the nonlinear car in closed loop.
 
-Fixed-step Heun (or RK4; see :mod:`evdiff.simulation.kernels` for the step size and the
-speed range it is valid for), the controller sampled every ``ts`` with zero-order hold, motor limits and
-the optional motor lag inside the plant. Built-in controllers run in the compiled loop;
-any other object with ``reset``/``step`` runs through a Python loop that calls the same
-compiled plant once per sample.
+Fixed-step Heun (or RK4; see :mod:`evdiff.simulation.loop` for the step size and the speed
+range it is valid for), the controller sampled every ``ts`` with zero-order hold, motor
+limits and the optional motor lag inside the plant. Built-in controllers run in the
+compiled loop; any other object with ``reset``/``step`` is called from Python between the
+same two compiled halves of each sample (:class:`~evdiff.simulation.loop.Stepper`).
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from evdiff.controllers.controller import BuiltinController, Measurement, make_controller
-from evdiff.controllers.kernels import N_MEAS
+from evdiff.controllers.base import BuiltinController, Measurement
+from evdiff.controllers.registry import make_controller
+from evdiff.errors import EvdiffInputError
 from evdiff.models import vehicle as V
+from evdiff.models.layout import CAUSE_NAMES, COMMAND, LIMITS, S_T3, STABLE, ST_CAUSE, ST_STEPS, ST_T_LOSS
 from evdiff.parameters.vehicle import Vehicle, load_vehicle
-from evdiff.scenarios.kernels import steer_angle
+from evdiff.scenarios.kernels import drive
 from evdiff.scenarios.scenario import Scenario, load_scenario
-from evdiff.simulation import kernels as SK
+from evdiff.simulation.loop import SETTINGS, Stepper, Workspace, run_compiled
 from evdiff.solution import Solution
 
 
@@ -46,14 +49,35 @@ class StabilityLimits:
     slip_ratio_flare: float = 0.8
 
     def packed(self) -> np.ndarray:
-        lim = np.zeros(SK.N_LIM)
+        """The vector of :data:`evdiff.models.layout.LIMITS`."""
         # |beta| < pi/2 whenever vx > 0, so a limit at or beyond it never trips
         beta = self.side_slip_rad
-        lim[SK.LIM_TAN_BETA] = math.tan(beta) if beta < 0.5 * math.pi else math.inf
-        lim[SK.LIM_YAW] = self.yaw_rate_radps
-        lim[SK.LIM_VX_FRAC] = self.speed_fraction
-        lim[SK.LIM_KAPPA_LOCK], lim[SK.LIM_KAPPA_FLARE] = self.slip_ratio_lock, self.slip_ratio_flare
-        return lim
+        return LIMITS.pack({
+            "tan_side_slip": math.tan(beta) if beta < 0.5 * math.pi else math.inf,
+            "yaw_rate_radps": self.yaw_rate_radps, "speed_fraction": self.speed_fraction,
+            "slip_ratio_lock": self.slip_ratio_lock, "slip_ratio_flare": self.slip_ratio_flare})
+
+
+PLANT = V.ROLL_MODEL
+
+
+def command_vector(torques, controller_name: str, t: float, out: np.ndarray) -> None:
+    """A Python controller's torques by name into the command vector ``out``; anything but
+    a mapping of every motor's finite torque is refused, naming the sample."""
+    if not isinstance(torques, Mapping):
+        raise EvdiffInputError(
+            f"controller {controller_name} returned {torques!r} at t = {t:.3f} s; step() returns the torque of "
+            f"each motor by name: {{{', '.join(repr(n) + ': ...' for n in COMMAND.names)}}} (N m at the wheel)")
+    if len(torques) != COMMAND.size or any(n not in torques for n in COMMAND.names):
+        raise EvdiffInputError(
+            f"controller {controller_name} returned the torques {sorted(torques)} at t = {t:.3f} s; "
+            f"this car's motors are {', '.join(COMMAND.names)}")
+    for i, name in enumerate(COMMAND.names):
+        value = float(torques[name])
+        if not math.isfinite(value):
+            raise EvdiffInputError(f"controller {controller_name} returned a non-finite torque at t = {t:.3f} s: "
+                                   f"{name} = {value}")
+        out[i] = value
 
 
 class Simulation:
@@ -66,7 +90,7 @@ class Simulation:
     controller : object or str
         A built-in name ('equal-torque', 'ackermann', 'side-slip-pid'), a built-in
         controller object, or any object with ``reset(*, vehicle, sample_time_s,
-        trim_torque_Nm)`` and ``step(measurement) -> (torque_rl_Nm, torque_rr_Nm)``.
+        trim_torque_Nm)`` and ``step(measurement) -> {"torque_rr_Nm": ..., "torque_rl_Nm": ...}``.
     scenario : Scenario or str
         A :class:`~evdiff.scenarios.Scenario`, a built-in name ('step-0.1') or a YAML path.
     sample_time_s : float, optional
@@ -118,68 +142,62 @@ class Simulation:
     def controller_name(self) -> str:
         return getattr(self.controller, "name", None) or type(self.controller).__name__
 
+    @property
+    def samples(self) -> int:
+        """Control samples of the run."""
+        return int(round(self.scenario.total_duration_s / self.ts))
+
     def initial_state(self) -> np.ndarray:
         return V.straight_running_state(self.vehicle, self.scenario.speed_mps)
+
+    def settings(self) -> np.ndarray:
+        """The loop's settings vector (:data:`evdiff.simulation.loop.SETTINGS`)."""
+        return SETTINGS.pack({"sample_time_s": self.ts, "max_step_s": self.h_max, "order": self.order,
+                              "log_every": self.log_every, "samples": self.samples})
+
+    def workspace(self, log_rows: int | None = None) -> Workspace:
+        """The arrays of a run from the initial state; room for every logged row by default."""
+        return Workspace(self.initial_state(), self.samples // self.log_every + 2 if log_rows is None else log_rows)
+
+    def stepper(self, ws: Workspace) -> Stepper:
+        """This run sample by sample (see :class:`~evdiff.simulation.loop.Stepper`)."""
+        return Stepper(PLANT, drive, ws, self.vp, self.tp, self.scenario.packed(), self.limits.packed(),
+                       self.settings())
 
     def solve(self) -> Solution:
         """Run the scenario; returns a :class:`~evdiff.solution.Solution`."""
         t0 = time.perf_counter()
-        x = self.initial_state()
-        trim = float(x[V.S_T3])
-        n_ctrl = int(round(self.scenario.total_duration_s / self.ts))
-        n_rows = n_ctrl // self.log_every + 2
-        # every row the loop writes is written whole, and only those rows are kept
-        # (log[:rows]), so the 7 MB of a 15 s run need not be zeroed first
-        log = np.empty((n_rows, SK.N_LOG))
-        lim = self.limits.packed()
-        sp = self.scenario.packed()
-        vx_target = self.scenario.speed_mps
+        ws = self.workspace()
+        trim = float(ws.x[S_T3])
         self.controller.reset(vehicle=self.vehicle, sample_time_s=self.ts, trim_torque_Nm=trim)
-        status = np.zeros(3)
         if self.compiled:
             c = self.controller
-            rows = SK.closed_loop(x, self.vp, self.tp, c.kind, c.cp, c.cs, sp, vx_target, self.ts,
-                                  self.h_max, self.order, n_ctrl, self.log_every, lim, log, status)
+            run_compiled(PLANT, drive, c.kernel, ws, self.vp, self.tp, self.scenario.packed(), c.cp, c.cs,
+                         self.limits.packed(), self.settings())
         else:
-            rows = self._python_loop(x, sp, vx_target, n_ctrl, lim, log, status)
-        cause, t_loss, steps = int(status[0]), float(status[1]), int(status[2])
+            self._python_loop(ws)
+        return self.solution(ws, time.perf_counter() - t0)
+
+    def _python_loop(self, ws: Workspace) -> None:
+        """The controller called from Python between the compiled halves of each sample."""
+        stepper = self.stepper(ws)
+        meas = Measurement(ws.meas)
+        step, name = self.controller.step, self.controller_name
+        while stepper.begin():
+            command_vector(step(meas), name, stepper.t, ws.cmd)
+            if not stepper.finish():
+                break
+
+    def solution(self, ws: Workspace, wall_time_s: float = 0.0) -> Solution:
+        """The :class:`~evdiff.solution.Solution` of a workspace this simulation ran."""
+        cause = int(ws.status[ST_CAUSE])
         return Solution(
-            log=log[:rows], wheelbase_m=self.vehicle.wheelbase_m, cause=SK.CAUSE_NAMES[cause],
-            t_loss_s=None if cause == SK.STABLE else float(t_loss), controller=self.controller_name,
-            scenario=self.scenario, vehicle_name=self.vehicle.name, rk4_steps=int(steps),
-            wall_time_s=time.perf_counter() - t0,
+            log=ws.rows, wheelbase_m=self.vehicle.wheelbase_m, cause=CAUSE_NAMES[cause],
+            t_loss_s=None if cause == STABLE else float(ws.status[ST_T_LOSS]), controller=self.controller_name,
+            scenario=self.scenario, vehicle_name=self.vehicle.name, rk4_steps=int(ws.status[ST_STEPS]),
+            wall_time_s=wall_time_s,
             meta={"sample_time_s": self.ts, "max_step_s": self.h_max, "compiled": self.compiled,
                   "method": self.method})
-
-    def _python_loop(self, x, sp, vx_target, n_ctrl, lim, log, status):
-        """The loop of ``kernels.closed_loop`` with the controller called from Python;
-        the plant still runs compiled (``kernels.plant_period``)."""
-        u = np.zeros(V.N_INPUT)
-        aux = np.zeros(V.N_AUX)
-        dx = np.zeros(V.N_STATE)
-        work = np.zeros((5, V.N_STATE))
-        meas_arr = np.zeros(N_MEAS)
-        meas = Measurement(meas_arr)
-        rows = 0
-        status[:] = (SK.STABLE, -1.0, 0.0)
-        V.set_inputs(u, self.vp, steer_angle(sp, 0.0), 0.0, 0.0)
-        V.vehicle_rhs(x, u, self.vp, self.tp, dx, aux)
-        for k in range(n_ctrl):
-            t = k * self.ts
-            delta = steer_angle(sp, t)
-            SK.measure(x, t, delta, vx_target, aux, meas_arr)
-            t_l, t_r = self.controller.step(meas)
-            if not (math.isfinite(t_l) and math.isfinite(t_r)):
-                raise ValueError(f"controller {self.controller_name} returned a non-finite torque "
-                                 f"at t = {t:.3f} s: ({t_l}, {t_r})")
-            V.set_inputs(u, self.vp, delta, t_r, t_l)
-            rows = SK.plant_period(k, t, x, u, self.vp, self.tp, self.ts, self.h_max, self.order,
-                                   self.log_every, lim, vx_target, log, rows, work, dx, aux, status)
-            if status[0] != SK.STABLE:
-                break
-        if status[0] == SK.STABLE:
-            rows = SK.log_state(x, u, self.vp, self.tp, n_ctrl * self.ts, log, rows, dx, aux)
-        return rows
 
 
 def simulate(vehicle="fsae-ev", controller="side-slip-pid", scenario="step-0.1", **kwargs) -> Solution:

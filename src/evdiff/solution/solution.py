@@ -8,35 +8,13 @@ from pathlib import Path
 
 import numpy as np
 
-from evdiff.models import vehicle as V
-from evdiff.simulation import kernels as SK
-
-WHEELS = ("fl", "fr", "rr", "rl")  # wheels 1..4
+from evdiff.models.layout import LOG
 
 
 def _signal_table():
-    """name -> (column in the log, unit). Derived signals are added in Solution."""
-    t = {"time_s": (SK.L_T, "s")}
-    units = {"m": "m", "rad": "rad", "mps": "m/s", "radps": "rad/s", "Nm": "N m", "mps2": "m/s^2"}
-    for i, n in enumerate(V.STATE_NAMES):
-        t[n] = (SK.L_STATE + i, units[n.rsplit("_", 1)[1]])
-    t["steer_rad"] = (SK.L_INPUT + V.U_DELTA, "rad")
-    t["torque_cmd_rr_Nm"] = (SK.L_INPUT + V.U_T3, "N m")
-    t["torque_cmd_rl_Nm"] = (SK.L_INPUT + V.U_T4, "N m")
-    for i, w in enumerate(WHEELS):
-        t[f"fx_{w}_N"] = (SK.L_AUX + V.A_FX + i, "N")
-        t[f"fy_{w}_N"] = (SK.L_AUX + V.A_FY + i, "N")
-        t[f"fz_{w}_N"] = (SK.L_AUX + V.A_FZ + i, "N")
-        t[f"slip_ratio_{w}"] = (SK.L_AUX + V.A_KAPPA + i, "-")
-        t[f"slip_angle_{w}_rad"] = (SK.L_AUX + V.A_ALPHA + i, "rad")
-        t[f"inclination_{w}_rad"] = (SK.L_AUX + V.A_GAMMA + i, "rad")
-        t[f"steer_{w}_rad"] = (SK.L_AUX + V.A_DELTA + i, "rad")
-    t["torque_rr_Nm"] = (SK.L_AUX + V.A_TQ3, "N m")
-    t["torque_rl_Nm"] = (SK.L_AUX + V.A_TQ4, "N m")
-    t["ax_mps2"] = (SK.L_AUX + V.A_AX, "m/s^2")
-    t["ay_mps2"] = (SK.L_AUX + V.A_AY, "m/s^2")
-    t["yaw_acceleration_radps2"] = (SK.L_AUX + V.A_RDOT, "rad/s^2")
-    return t
+    """name -> (column in the log, unit), from the log row's declaration. Derived signals
+    are added in Solution."""
+    return {r.name: (LOG[r.name], r.unit) for r in LOG if r.signal}
 
 
 SIGNALS = _signal_table()

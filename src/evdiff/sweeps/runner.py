@@ -6,7 +6,7 @@ per-process caches (the validated base vehicle of each sweep context).
 Logging: the metrics (E34-E36: integrals of |beta| and |r* - r| over the window, the
 energies over the whole run) need every controller sample, so runs log every sample
 (``log_every=1``, which costs no extra right-hand side evaluations; see
-``simulation.kernels.advance``) and go straight from the log array to
+``simulation.loop``) and go straight from the log array to
 :func:`~evdiff.metrics.compute_metrics`, never through ``to_pandas``. The metrics are
 therefore exactly those of the same run made by :func:`evdiff.simulation.simulate`.
 """
@@ -17,18 +17,13 @@ import importlib
 import os
 import time
 
+from evdiff.metrics import METRICS
+
 # Parquet type of every column a successful run fills ('float', 'bool', 'string', 'int');
-# a failed run has stable False, cause 'error', its error text and null metrics. Metrics not listed here (a newer
-# compute_metrics) are still stored, with a type inferred from their values.
+# a failed run has stable False, cause 'error', its error text and null metrics; the metric columns are
+# those evdiff.metrics declares.
 BASE_COLUMNS = {"run_id": "string", "run_index": "int", "controller": "string", "sample": "int"}
-METRIC_COLUMNS = {
-    "e_beta": "float", "e_r": "float", "window_start_s": "float", "window_end_s": "float",
-    "window_complete": "bool", "stable": "bool", "cause": "string", "t_loss": "float",
-    "peak_abs_beta": "float", "peak_abs_yaw_rate_error": "float", "peak_inner_slip_ratio": "float",
-    "min_vx": "float", "peak_abs_torque_difference": "float",
-    "energy_drawn_rl_J": "float", "energy_regen_rl_J": "float",
-    "energy_drawn_rr_J": "float", "energy_regen_rr_J": "float",
-}
+METRIC_COLUMNS = {m.name: m.kind for m in METRICS}
 TAIL_COLUMNS = {"rk_steps": "int", "wall_time_s": "float", "error": "string"}
 
 _VEHICLES: dict = {}
@@ -53,7 +48,7 @@ def _make_controller(name: str, settings: dict):
         for part in attr.split("."):
             obj = getattr(obj, part)
         return obj(**settings)
-    from evdiff.controllers.controller import make_controller
+    from evdiff.controllers.registry import make_controller
 
     return make_controller(name, **settings)
 
@@ -109,13 +104,13 @@ def run_chunk(context: dict, runs: list[dict]) -> list[dict]:
 def warm_up() -> float:
     """Load (or compile) the compiled closed loop of every built-in controller with a
     few-millisecond run, so the first real run is at full speed. Returns the seconds."""
-    from evdiff.controllers.controller import BUILTIN
+    from evdiff.controllers.registry import names
     from evdiff.scenarios.scenario import step
     from evdiff.simulation.simulation import Simulation
 
     t0 = time.perf_counter()
     scen = step(0.01, onset_s=0.0, duration_s=0.005)
-    for name in BUILTIN:
+    for name in names():
         Simulation("fsae-ev", name, scen).solve()
     return time.perf_counter() - t0
 

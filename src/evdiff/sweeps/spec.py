@@ -262,7 +262,7 @@ class ResolvedSpec:
     makes (:meth:`runs`). ``context`` is what every run shares (sent once per chunk)."""
 
     def __init__(self, spec: SweepSpec, origin: str = "<sweep spec>", root=None):
-        from evdiff.controllers.controller import BUILTIN
+        from evdiff.controllers.registry import names as controller_names
         from evdiff.parameters.vehicle import load_vehicle
         from evdiff.scenarios.scenario import Scenario, load_scenario
 
@@ -282,8 +282,8 @@ class ResolvedSpec:
 
         # controllers: built-in names or importable "module:Class"
         for i, c in enumerate(spec.controllers):
-            if c not in BUILTIN and ":" not in c:
-                fail(("controllers", i), f"unknown controller '{c}' (built-in: {', '.join(BUILTIN)}; "
+            if c not in controller_names() and ":" not in c:
+                fail(("controllers", i), f"unknown controller '{c}' (built-in: {', '.join(controller_names())}; "
                                          f"or give a Python class as 'package.module:Class')")
         if len(set(spec.controllers)) != len(spec.controllers):
             fail(("controllers",), "a controller is listed twice")
@@ -332,9 +332,12 @@ class ResolvedSpec:
         self.context["id"] = self.context_id
 
     def _controller_settings(self) -> set[str]:
-        from evdiff.controllers.controller import SideSlipPID
+        from evdiff.controllers.registry import make_controller, names
 
-        return set(SideSlipPID().settings(self.vehicle)) - {"sample_time_s"}
+        settings = set()
+        for name in (c for c in self.spec.controllers if c in names()):
+            settings |= set(make_controller(name).settings(self.vehicle))
+        return settings - {"sample_time_s"}
 
     def _canonical(self, key: str, settings: set[str], fail, loc) -> str:
         if not key.startswith(PREFIXES):

@@ -1,0 +1,60 @@
+"""The speed unit every built-in method shares (docs/controllers.md): a PID from the
+speed error vx* - vx to the base torque of each driven wheel, with anti-windup by
+conditional integration against the motor limit."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from evdiff._jit import njit
+from evdiff.controllers.base import Section
+from evdiff.layout import Layout, Row
+from evdiff.models.layout import M_VX, M_VX_TARGET, M_W3, M_W4
+from evdiff.models.vehicle import motor_torque_limit
+
+
+class SpeedUnit(Section):
+    """PID from (vx* - vx) to the base torque of each rear wheel."""
+
+    kp_Nm_per_mps: float
+    ki_Nm_per_m: float
+    kd_Nms2_per_m: float = 0.0
+
+
+SECTION = "speed"
+
+PARAMS = Layout("speed unit", [
+    Row("kp_Nm_per_mps", "N m s/m", "proportional gain, per wheel"),
+    Row("ki_Nm_per_m", "N m/m", "integral gain, per wheel"),
+    Row("kd_Nms2_per_m", "N m s^2/m", "derivative gain, per wheel"),
+])
+KP, KI, KD = PARAMS["kp_Nm_per_mps"], PARAMS["ki_Nm_per_m"], PARAMS["kd_Nms2_per_m"]
+
+STATE = Layout("speed unit state", [
+    Row("integral_m", "m", "integral of the speed error"),
+    Row("error_prev_mps", "m/s", "speed error at the previous sample"),
+])
+K_I, K_EPREV = STATE["integral_m"], STATE["error_prev_mps"]
+
+
+def initial_state(prefix: str, settings_ki: float, trim_torque_Nm: float) -> dict[str, float]:
+    """The integrator trimmed to ``trim_torque_Nm`` per wheel (the torque that holds the
+    initial speed), so straight running starts in equilibrium."""
+    return {f"{prefix}.integral_m": trim_torque_Nm / settings_ki} if settings_ki != 0.0 else {}
+
+
+@njit(inline="always")
+def base_torque(cp, p0, cs, s0, first, ts, vp, meas):
+    """Base torque of each rear wheel (N m). ``p0``/``s0``: where this block starts in the
+    controller's parameter and state vectors; ``first``: the run's first sample."""
+    e = meas[M_VX_TARGET] - meas[M_VX]
+    de = 0.0 if first else (e - cs[s0 + K_EPREV]) / ts
+    cs[s0 + K_EPREV] = e
+    lim = min(motor_torque_limit(vp, meas[M_W3]), motor_torque_limit(vp, meas[M_W4]))
+    i_new = cs[s0 + K_I] + e * ts
+    t = cp[p0 + KP] * e + cp[p0 + KI] * i_new + cp[p0 + KD] * de
+    if (t > lim and e > 0.0) or (t < -lim and e < 0.0):
+        i_new = cs[s0 + K_I]  # saturated and the error would wind it further: hold
+        t = cp[p0 + KP] * e + cp[p0 + KI] * i_new + cp[p0 + KD] * de
+    cs[s0 + K_I] = i_new
+    return min(max(t, -lim), lim)

@@ -1,0 +1,42 @@
+"""What a vehicle model gives the closed loop: its compiled kernels, by role.
+
+The loop (:mod:`evdiff.simulation.loop`) is written once against this interface and
+compiled once per (plant, controller, driver); a second vehicle model is a second
+:class:`Plant`, not a copy of the loop. The arrays are those of :mod:`evdiff.models.layout`
+(``x`` state, ``u`` input, ``aux`` outputs, ``vp`` vehicle parameters, ``tp`` tyre
+coefficients, ``meas`` measurement, ``cmd`` motor command, ``drv`` driver command, ``lim``
+stability limits).
+
+The right-hand side comes in two parts so that the controller can be given the outputs at
+the sample instant without a third evaluation per step: ``outputs`` is everything the state
+and the held steer determine (tyre forces, loads, slips, accelerations), and
+``derivatives`` adds what the commanded torques change (the wheel spin and motor
+equations). A model whose forces depended on the commanded torques directly would compute
+them in ``derivatives`` too; the split is a promise that ``outputs`` does not read the
+torque commands.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, NamedTuple
+
+
+class Plant(NamedTuple):
+    outputs: Callable
+    """``outputs(x, u, vp, tp, aux)``: fill ``aux`` at state ``x`` (no torque command read)."""
+    derivatives: Callable
+    """``derivatives(x, u, vp, tp, aux, dx)``: fill ``dx`` (and the applied torques in
+    ``aux``) from ``outputs``' ``aux`` and the commanded torques."""
+    apply_steer: Callable
+    """``apply_steer(u, vp, steer)``: the steer input and what derives from it."""
+    apply_command: Callable
+    """``apply_command(u, vp, cmd)``: the motor torque command into the input."""
+    measure: Callable
+    """``measure(x, u, aux, drv, t, meas)``: the controller's measurement at a sample."""
+    loss_cause: Callable
+    """``loss_cause(x, aux, lim, vx_target) -> int``: why the state counts as lost, or 0."""
+    stiffness: Callable
+    """``stiffness(x, vp, tp, aux) -> float``: the largest rate (1/s) of the stiff modes,
+    which bounds the integrator's step."""
+    end_period: Callable
+    """``end_period(x, u, vp, aux)``: bookkeeping after a control period."""

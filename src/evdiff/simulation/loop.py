@@ -1,0 +1,255 @@
+"""The closed loop, written once: a per-sample stepper and the compiled loop around it.
+
+A sample ``k`` at ``t = k ts`` has two halves, both compiled:
+
+- :func:`stepper`'s ``begin``: the driver gives the steer and the target speed; the plant's
+  outputs (tyre forces, loads, accelerations) are evaluated **at the state of the sample
+  instant**; the run stops if that state is lost (side slip, spin, speed collapse, wheel lock
+  or flare, non-finite) or the scenario is over; else the measurement is taken from it.
+- the controller turns the measurement into a motor command;
+- ``finish``: the command enters the input, the first Runge-Kutta stage reuses the outputs
+  of ``begin`` (the commanded torques change only the derivatives), a log row is written if
+  due, and the control period is integrated with the inputs held.
+
+The compiled path (:func:`closed_loop`), the Python-controller path and the Gymnasium
+environment (:class:`Stepper`) all run these same two functions; only who calls the
+controller differs. Each is built for one plant, driver and controller and compiled once
+per combination (and cached on disk: ``evdiff._jit``).
+
+Integrator: explicit Runge-Kutta at a fixed step ``h``, Heun's method (order 2, the
+default) or the classical RK4; each control period is split into ``n`` equal sub-steps
+with ``h = ts / n <= h_max``.
+
+Accuracy. On the paper's 0.1 rad step at 15 m/s, Heun at h = 1 ms differs from RK4 at
+h = 0.125 ms (converged to 1e-9 rad) by at most 1.5e-6 rad in side slip and 4e-5 rad/s in
+yaw rate (tests/simulation/test_simulation.py keeps the halving check); RK4 at 1 ms by
+2e-8 rad. Heun at 1 ms costs half of RK4 and is the default.
+
+Validity. The wheel-spin modes are the stiff part of the model: their rate is
+lambda = Kx R^2 / (J vx) (TYRE.md section 10), ~700 1/s for the fsae-ev front wheels at
+15 m/s. Before every control period the loop asks the plant for lambda at the present loads
+and speed and raises ``n`` until lambda * h <= 1.0 (Heun, stable to 2.0 on the real axis)
+or 1.5 (RK4, stable to 2.78), so the mode is always integrated stably and damped; it
+refuses a period that would need more than N_SUB_MAX sub-steps. Below 1 m/s the slip
+ratio's denominator and lambda grow without bound: the plant reports a speed collapse
+instead of returning wrong numbers.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from evdiff._jit import njit
+from evdiff.layout import Layout, Row
+from evdiff.models.layout import (
+    CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, D_STEER, D_VX_TARGET, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
+    LOG, MEASUREMENT, N_AUX, N_INPUT, STABLE, STATE, STATUS, ST_CAUSE, ST_ROWS, ST_STEPS, ST_T_LOSS, AUX,
+)
+
+LAMBDA_H_MAX = 1.5
+LAMBDA_H_MAX_RK2 = 1.0
+N_SUB_MAX = 200
+
+SETTINGS = Layout("loop settings", [
+    Row("sample_time_s", "s", "controller sample time ts"),
+    Row("max_step_s", "s", "largest integrator step"),
+    Row("order", "-", "Runge-Kutta order: 2 Heun, 4 classical"),
+    Row("log_every", "-", "a log row every this many samples"),
+    Row("samples", "-", "control samples of the run"),
+])
+CF_TS, CF_HMAX, CF_ORDER, CF_LOG_EVERY, CF_SAMPLES = (SETTINGS[r.name] for r in SETTINGS)
+
+
+@njit(inline="always")
+def append_row(log, status, t, x, u, aux):
+    """The next log row, if there is room: time, state, inputs and the outputs at that state."""
+    row = int(status[ST_ROWS])
+    if row >= log.shape[0]:
+        return
+    log[row, L_T] = t
+    for i in range(x.shape[0]):
+        log[row, L_STATE + i] = x[i]
+    for i in range(N_INPUT):
+        log[row, L_INPUT + i] = u[i]
+    for i in range(N_AUX):
+        log[row, L_AUX + i] = aux[i]
+    status[ST_ROWS] = row + 1
+
+
+@njit(inline="always")
+def substeps(rate, ts, h_max, order):
+    """How many sub-steps a control period needs (see the module docstring)."""
+    n = int(math.ceil(ts / h_max - 1e-9))
+    n_stiff = int(math.ceil(ts * rate / (LAMBDA_H_MAX if order == 4 else LAMBDA_H_MAX_RK2)))
+    return max(n, n_stiff, 1)
+
+
+@functools.cache
+def stepper(plant, driver):
+    """The compiled ``(begin, finish)`` of one sample for ``plant`` (a
+    :class:`~evdiff.models.plant.Plant`) and ``driver`` (``driver(dp, x, t, drv)``)."""
+    outputs, derivatives = plant.outputs, plant.derivatives
+    apply_steer, apply_command, measure = plant.apply_steer, plant.apply_command, plant.measure
+    loss_cause, stiffness, end_period = plant.loss_cause, plant.stiffness, plant.end_period
+
+    @njit
+    def rhs(x, u, vp, tp, aux, dx):
+        outputs(x, u, vp, tp, aux)
+        derivatives(x, u, vp, tp, aux, dx)
+
+    @njit
+    def rk_step(x, u, vp, tp, aux, k1, work, h, order):
+        """One explicit Runge-Kutta step of ``h`` s in place from the derivative ``k1`` at
+        ``x``: ``order`` 4 is the classical RK4, 2 Heun's method. ``work`` holds k2, k3,
+        k4 and the stage state."""
+        k2, k3, k4, xt = work[0], work[1], work[2], work[3]
+        n = x.shape[0]
+        if order == 2:
+            for i in range(n):
+                xt[i] = x[i] + h * k1[i]
+            rhs(xt, u, vp, tp, aux, k2)
+            for i in range(n):
+                x[i] += 0.5 * h * (k1[i] + k2[i])
+            return
+        for i in range(n):
+            xt[i] = x[i] + 0.5 * h * k1[i]
+        rhs(xt, u, vp, tp, aux, k2)
+        for i in range(n):
+            xt[i] = x[i] + 0.5 * h * k2[i]
+        rhs(xt, u, vp, tp, aux, k3)
+        for i in range(n):
+            xt[i] = x[i] + h * k3[i]
+        rhs(xt, u, vp, tp, aux, k4)
+        for i in range(n):
+            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+    @njit
+    def begin(k, x, u, aux, dx, drv, meas, vp, tp, dp, lim, cfg, log, status):
+        """Sample ``k``: driver, outputs at the sample instant, loss check, measurement.
+        Returns True if the run goes on; else the last row is logged (unless the state is
+        not finite) and ``status`` says why it ended."""
+        t = k * cfg[CF_TS]
+        driver(dp, x, t, drv)
+        apply_steer(u, vp, drv[D_STEER])
+        outputs(x, u, vp, tp, aux)
+        cause = loss_cause(x, aux, lim, drv[D_VX_TARGET])
+        if cause == STABLE and k < cfg[CF_SAMPLES]:
+            measure(x, u, aux, drv, t, meas)
+            return True
+        if cause != STABLE:
+            status[ST_CAUSE] = cause
+            status[ST_T_LOSS] = t
+        if cause != CAUSE_NONFINITE:
+            derivatives(x, u, vp, tp, aux, dx)  # the applied torques of the held command
+            append_row(log, status, t, x, u, aux)
+        return False
+
+    @njit
+    def finish(k, x, u, aux, dx, work, cmd, vp, tp, cfg, log, status):
+        """Sample ``k``, after the controller: its command into the input, a log row if
+        due, the control period integrated. Returns False if the integrator refused."""
+        ts, order = cfg[CF_TS], int(cfg[CF_ORDER])
+        t = k * ts
+        apply_command(u, vp, cmd)
+        derivatives(x, u, vp, tp, aux, dx)  # the first stage: begin's outputs are at this state
+        n = substeps(stiffness(x, vp, tp, aux), ts, cfg[CF_HMAX], order)
+        if n > N_SUB_MAX:
+            status[ST_CAUSE] = CAUSE_STIFF
+            status[ST_T_LOSS] = t
+            append_row(log, status, t, x, u, aux)
+            return False
+        if k % int(cfg[CF_LOG_EVERY]) == 0:
+            append_row(log, status, t, x, u, aux)
+        h = ts / n
+        for j in range(n):
+            if j > 0:
+                rhs(x, u, vp, tp, aux, dx)
+            rk_step(x, u, vp, tp, aux, dx, work, h, order)
+        end_period(x, u, vp, aux)
+        status[ST_STEPS] += n
+        return True
+
+    return begin, finish
+
+
+@functools.cache
+def closed_loop(plant, driver, control):
+    """The compiled loop of ``plant``, ``driver`` and a compiled controller step
+    ``control(cp, cs, vp, meas, cmd)``: the stepper's two halves around the controller."""
+    begin, finish = stepper(plant, driver)
+
+    @njit
+    def run(x, u, aux, dx, work, drv, meas, cmd, vp, tp, dp, cp, cs, lim, cfg, log, status):
+        k = 0
+        while begin(k, x, u, aux, dx, drv, meas, vp, tp, dp, lim, cfg, log, status):
+            control(cp, cs, vp, meas, cmd)
+            if not finish(k, x, u, aux, dx, work, cmd, vp, tp, cfg, log, status):
+                break
+            k += 1
+
+    return run
+
+
+class Workspace:
+    """The arrays of one run, allocated from the layouts: state ``x`` (copied from ``x0``),
+    input ``u``, outputs ``aux``, derivative ``dx``, Runge-Kutta ``work``, driver command
+    ``drv``, measurement ``meas``, motor command ``cmd``, ``status`` and the ``log``.
+    ``log_rows`` rows are allocated and not zeroed: only the rows written are kept."""
+
+    def __init__(self, x0: np.ndarray, log_rows: int):
+        self.x = np.array(x0, dtype=np.float64)
+        self.u = INPUT.zeros()
+        self.aux = AUX.zeros()
+        self.dx = STATE.zeros()
+        self.work = np.zeros((4, STATE.size))
+        self.drv = DRIVER.zeros()
+        self.meas = MEASUREMENT.zeros()
+        self.cmd = COMMAND.zeros()
+        self.status = STATUS.zeros()
+        self.status[ST_T_LOSS] = -1.0
+        self.log = np.empty((max(int(log_rows), 0), LOG.size))
+
+    @property
+    def rows(self) -> np.ndarray:
+        return self.log[:int(self.status[ST_ROWS])]
+
+
+class Stepper:
+    """A run driven sample by sample from Python (a Python controller, the Gymnasium
+    environment), through the same compiled halves as the compiled loop::
+
+        while stepper.begin():          # measurement of this sample in ws.meas
+            ws.cmd[:] = ...             # the controller's command
+            if not stepper.finish():
+                break
+    """
+
+    def __init__(self, plant, driver, ws: Workspace, vp, tp, dp, lim, cfg):
+        self._begin, self._finish = stepper(plant, driver)
+        self.ws, self.vp, self.tp, self.dp, self.lim, self.cfg = ws, vp, tp, dp, lim, cfg
+        self.k = 0
+
+    def begin(self) -> bool:
+        w = self.ws
+        return bool(self._begin(self.k, w.x, w.u, w.aux, w.dx, w.drv, w.meas, self.vp, self.tp, self.dp,
+                                self.lim, self.cfg, w.log, w.status))
+
+    def finish(self) -> bool:
+        w = self.ws
+        ok = bool(self._finish(self.k, w.x, w.u, w.aux, w.dx, w.work, w.cmd, self.vp, self.tp, self.cfg,
+                               w.log, w.status))
+        self.k += 1
+        return ok
+
+    @property
+    def t(self) -> float:
+        return self.k * float(self.cfg[CF_TS])
+
+
+def run_compiled(plant, driver, control, ws: Workspace, vp, tp, dp, cp, cs, lim, cfg) -> None:
+    """The whole run in the compiled loop."""
+    closed_loop(plant, driver, control)(ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, dp,
+                                        cp, cs, lim, cfg, ws.log, ws.status)

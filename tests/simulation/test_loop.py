@@ -1,0 +1,98 @@
+"""One closed loop: the compiled loop, a Python controller and the Gymnasium environment run
+the same stepper and give the same logs; measurements are taken at the sample instant."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from evdiff.controllers import SideSlipPID, make_controller
+from evdiff.models import layout as L
+from evdiff.models import vehicle as V
+from evdiff.scenarios import sine, step
+from evdiff.simulation import Simulation
+
+
+class Delegate:
+    """A plain-Python controller that asks a built-in for its torques (its kernel, called
+    from Python): whatever differs from the compiled run is the loop's doing."""
+
+    def __init__(self, name):
+        self.inner = make_controller(name)
+
+    def reset(self, **kw):
+        self.inner.reset(**kw)
+
+    def step(self, m):
+        return self.inner.step(m)
+
+
+@pytest.mark.parametrize("name", ["equal-torque", "ackermann", "side-slip-pid"])
+def test_python_controller_and_compiled_controller_give_identical_logs(fsae, name):
+    sc = sine(0.1, onset_s=0.2, duration_s=1.5)
+    compiled = Simulation(fsae, name, sc).solve()
+    python = Simulation(fsae, Delegate(name), sc).solve()
+    assert compiled.meta["compiled"] and not python.meta["compiled"]
+    np.testing.assert_array_equal(compiled.log, python.log)
+
+
+def test_the_environment_runs_the_same_stepper(fsae):
+    """A policy that acts every sample with the built-in controller's torques gives the
+    compiled run's log (to the rounding of torque / cap * cap)."""
+    from evdiff.env import ACTION_NAMES, TorqueVectoringEnv
+    from evdiff.controllers.base import Measurement
+
+    sc = step(0.1, onset_s=0.2, duration_s=1.2)
+    env = TorqueVectoringEnv(fsae, sc, policy_frequency_Hz=1.0 / fsae.controllers.sample_time_s, record=True)
+    ctrl = SideSlipPID()
+    _, info = env.reset(seed=0)
+    ctrl.reset(vehicle=fsae, sample_time_s=env.ts, trim_torque_Nm=float(V.straight_running_state(fsae, 15.0)[L.S_T3]))
+    cap = fsae.powertrain.torque_cap_Nm
+    done = False
+    while not done:
+        m = Measurement(L.MEASUREMENT.pack(info["measurement"]))
+        torques = ctrl.step(m)
+        _, _, term, trunc, info = env.step(np.array([torques[n] / cap for n in ACTION_NAMES]))
+        done = term or trunc
+    episode = env.solution()
+    compiled = Simulation(fsae, "side-slip-pid", sc).solve()
+    assert episode.stable and len(episode) == len(compiled)
+    np.testing.assert_allclose(episode.log, compiled.log, rtol=1e-9, atol=1e-9)
+
+
+def test_measurement_is_taken_from_the_state_at_the_sample_instant(fsae):
+    """What the controller sees (ay, ax) and what the loss check sees (slip ratios) equal a
+    fresh evaluation of the logged state, not a Runge-Kutta stage's."""
+    seen = []
+
+    class Recorder(Delegate):
+        def step(self, m):
+            seen.append(m.as_dict())
+            return super().step(m)
+
+    sc = sine(0.12, frequency_Hz=1.0, onset_s=0.1, duration_s=1.0)
+    sim = Simulation(fsae, Recorder("side-slip-pid"), sc)
+    sol = sim.solve()
+    assert len(seen) == len(sol) - 1  # one measurement per sample, the end row has none
+    vp, tp = sim.vp, sim.tp
+    u, aux, dx = np.zeros(L.N_INPUT), np.zeros(L.N_AUX), np.zeros(L.N_STATE)
+    worst = {"ay": 0.0, "fz": 0.0}
+    for k in range(0, len(seen), 37):
+        row = sol.log[k]
+        x = row[L.L_STATE:L.L_STATE + L.N_STATE].copy()
+        u[:] = row[L.L_INPUT:L.L_INPUT + L.N_INPUT]
+        V.vehicle_rhs(x, u, vp, tp, dx, aux)  # a fresh evaluation of the state of sample k
+        assert seen[k]["t_s"] == row[L.L_T]
+        assert seen[k]["ay_mps2"] == aux[L.A_AY] and seen[k]["ax_mps2"] == aux[L.A_AX]
+        np.testing.assert_array_equal(row[L.L_AUX:L.L_AUX + L.N_AUX], aux)  # loads, slips, forces
+        worst["ay"] = max(worst["ay"], abs(aux[L.A_AY]))
+        worst["fz"] = max(worst["fz"], np.ptp(aux[L.A_FZ:L.A_FZ + 4]))
+    assert worst["ay"] > 5.0 and worst["fz"] > 300.0  # a manoeuvre, not a trivial zero
+
+
+def test_a_run_that_is_lost_ends_on_the_state_that_was_checked(fsae):
+    """The lock is found on the logged state itself: the last row locks, no row before does."""
+    sol = Simulation(fsae, "side-slip-pid", step(0.1, speed_mps=10.0, duration_s=4.0)).solve()
+    assert sol.cause == "wheel lock" and sol.t[-1] == pytest.approx(sol.t_loss_s)
+    slips = np.column_stack([sol[f"slip_ratio_{w}"] for w in ("fl", "fr", "rr", "rl")])
+    assert slips[-1].min() < -0.8 and slips[:-1].min() >= -0.8
