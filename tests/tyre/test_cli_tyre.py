@@ -8,6 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 from evdiff.cli import app
+from evdiff.parameters.tyres import shipped_tyre_path
 from evdiff.tyre import MagicFormula
 
 runner = CliRunner()
@@ -18,7 +19,7 @@ def test_json_matches_the_api():
     result = runner.invoke(app, [*args, "--gamma", "0.01", "--vx", "12", "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    fx, fy, mz = MagicFormula.from_tir("FSAE_Defaults.tir").steady_state(1000.0, 0.1, 0.07, 0.01, 12.0)
+    fx, fy, mz = MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults.tir")).steady_state(1000.0, 0.1, 0.07, 0.01, 12.0)
     assert (data["fx"], data["fy"], data["mz"]) == (fx, fy, mz)
     assert data["fz"] == 1000.0 and data["kappa"] == 0.1 and data["alpha"] == 0.07
     assert data["gamma"] == 0.01 and data["vx"] == 12.0 and data["pressure"] == 85000.0
@@ -30,7 +31,7 @@ def test_json_with_scaling_and_pressure():
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    m = MagicFormula.from_tir("MagicFormula61_Parameters.tir", LMUX=0.6, LMUY=0.7)
+    m = MagicFormula.from_tir(shipped_tyre_path("MagicFormula61_Parameters.tir"), LMUX=0.6, LMUY=0.7)
     assert (data["fx"], data["fy"], data["mz"]) == m.steady_state(5000.0, -0.05, -0.03, pressure=230000.0)
     assert data["lmux"] == 0.6 and data["lmuy"] == 0.7
 
@@ -52,7 +53,7 @@ def test_plot_writes_png(tmp_path):
 
 
 def test_plot_api(tmp_path):
-    out = MagicFormula.from_tir("MagicFormula61_Parameters.tir").plot(tmp_path / "a.png", loads=[3000.0])
+    out = MagicFormula.from_tir(shipped_tyre_path("MagicFormula61_Parameters.tir")).plot(tmp_path / "a.png", loads=[3000.0])
     assert out.stat().st_size > 0
 
 

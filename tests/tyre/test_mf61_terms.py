@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from evdiff.parameters.tyres import shipped_tyre_path
 from evdiff.tyre import MagicFormula
 from evdiff.tyre.coefficients import NAMES
 from evdiff.tyre.mf61 import (
@@ -26,12 +27,12 @@ VX = 15.0  # above VXLOW: no low-speed factor
 
 @pytest.fixture(scope="module")
 def mf61():
-    return MagicFormula.from_tir("MagicFormula61_Parameters.tir")
+    return MagicFormula.from_tir(shipped_tyre_path("MagicFormula61_Parameters.tir"))
 
 
 @pytest.fixture(scope="module")
 def fsae_tyre():
-    return MagicFormula.from_tir("FSAE_Defaults.tir")
+    return MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults.tir"))
 
 
 def coeffs(m: MagicFormula) -> dict[str, float]:
@@ -357,7 +358,7 @@ def test_zero_and_negative_load_give_zero(mf61):
 
 @pytest.mark.parametrize("name", ["MagicFormula61_Parameters.tir", "FSAE_Defaults.tir"])
 def test_no_nan_at_extremes(name):
-    m = MagicFormula.from_tir(name)
+    m = MagicFormula.from_tir(shipped_tyre_path(name))
     fz = np.array([0.0, 1e-9, 1.0, m.nominal_load, 3 * m.nominal_load])[:, None, None, None]
     kappa = np.array([-1.0, -0.999, 0.0, 1e-12, 1.0, 5.0])[None, :, None, None]
     alpha = np.array([-math.pi / 2, -1.5, 0.0, 1e-12, 1.5, math.pi / 2])[None, None, :, None]

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from evdiff.parameters.tyres import shipped_tyre_path
 from evdiff.tyre import MagicFormula
 from evdiff.tyre.coefficients import I_INFLPRES
 from evdiff.tyre.mf61 import mf_fx_fy, mf_fx_fy_mz
@@ -36,11 +37,11 @@ _TYRES: dict[str, MagicFormula] = {}
 def tyre_for(variant: str) -> MagicFormula:
     if variant not in _TYRES:
         if variant == "as-is":
-            _TYRES[variant] = MagicFormula.from_tir("FSAE_Defaults.tir")
+            _TYRES[variant] = MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults.tir"))
         elif variant == "LMUX=LMUY=0.6":
-            _TYRES[variant] = MagicFormula.from_tir("FSAE_Defaults.tir", LMUX=0.6, LMUY=0.6)
+            _TYRES[variant] = MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults.tir"), LMUX=0.6, LMUY=0.6)
         elif variant == "PKX2=0":
-            _TYRES[variant] = MagicFormula.from_tir("FSAE_Defaults_PKX2_0.tir")
+            _TYRES[variant] = MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults_PKX2_0.tir"))
         else:  # pragma: no cover - a new variant in the CSV needs a line here
             raise KeyError(variant)
     return _TYRES[variant]
@@ -115,7 +116,7 @@ def test_effective_radius_value_quoted_in_tyre_md():
 
 def test_pkx2_override_equals_the_derived_file():
     derived = tyre_for("PKX2=0")
-    override = MagicFormula.from_tir("FSAE_Defaults.tir", PKX2=0.0)
+    override = MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults.tir"), PKX2=0.0)
     np.testing.assert_array_equal(derived.params, override.params)
 
 

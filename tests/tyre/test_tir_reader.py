@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from evdiff.errors import EvdiffInputError, TirError
-from evdiff.tyre import MagicFormula, read_tir, resolve_tyre_path, shipped_tyre_path
+from evdiff.parameters.tyres import shipped_tyre_path
+from evdiff.tyre import MagicFormula, read_tir
 from evdiff.tyre.coefficients import DEFAULTS, NAMES
 
 MINIMAL = """\
@@ -309,32 +310,16 @@ def test_unknown_unit(tmp_path, kind):
         read_tir(write(tmp_path, text))
 
 
-# --- finding files and overrides ------------------------------------------------------------
-
-
-def test_resolve_tyre_path(tmp_path, monkeypatch):
-    shipped = resolve_tyre_path("FSAE_Defaults.tir")
-    assert shipped == shipped_tyre_path("FSAE_Defaults.tir")
-    assert shipped.is_file()
-    assert resolve_tyre_path("FSAE_Defaults") == shipped
-    local = write(tmp_path, MINIMAL, "FSAE_Defaults.tir")
-    # a file next to the vehicle file wins over the shipped one of the same name
-    assert resolve_tyre_path("FSAE_Defaults.tir", relative_to=tmp_path) == local
-    monkeypatch.chdir(tmp_path)
-    assert resolve_tyre_path("FSAE_Defaults.tir") == Path("FSAE_Defaults.tir")
-    with pytest.raises(TirError, match="not found"):
-        resolve_tyre_path("sub/none.tir", relative_to=tmp_path)
-    with pytest.raises(TirError, match="evdiff ships"):
-        shipped_tyre_path("none.tir")
+# --- overrides -------------------------------------------------------------------------------
 
 
 def test_overrides_and_unknown_names():
-    m = MagicFormula.from_tir("FSAE_Defaults.tir", lmux=0.6, LMUY=0.7)
+    m = MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults.tir"), lmux=0.6, LMUY=0.7)
     assert m.coefficient("LMUX") == 0.6
     assert m.coefficient("lmuy") == 0.7
     with pytest.raises(EvdiffInputError, match="LMUZ"):
-        MagicFormula.from_tir("FSAE_Defaults.tir", LMUZ=0.6)
+        MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults.tir"), LMUZ=0.6)
     with pytest.raises(EvdiffInputError, match="LMUX = 0 must be > 0"):
-        MagicFormula.from_tir("FSAE_Defaults.tir", LMUX=0.0)
+        MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults.tir"), LMUX=0.0)
     with pytest.raises(EvdiffInputError, match="not a number"):
         m.with_scaling(LMUX="high")

@@ -47,6 +47,7 @@ def tyre(
     ] = None,
 ) -> None:
     """Steady-state Magic Formula forces Fx, Fy (N) and aligning moment Mz (N m)."""
+    from evdiff.parameters.tyres import resolve_tyre_path
     from evdiff.tyre import MagicFormula
 
     with input_errors():
@@ -55,7 +56,7 @@ def tyre(
             overrides["LMUX"] = lmux
         if lmuy is not None:
             overrides["LMUY"] = lmuy
-        model = MagicFormula.from_tir(file, **overrides)
+        model = MagicFormula.from_tir(resolve_tyre_path(file), **overrides)
 
         if plot is not None:
             try:

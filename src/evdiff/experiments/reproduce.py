@@ -305,7 +305,7 @@ def reproduce(out="results", vehicle="fsae-ev", *, sensitivity: bool = True,
     from evdiff.experiments import figures as F
     from evdiff.experiments import report as R
     from evdiff.experiments import sensitivity as S
-    from evdiff.tyre.tir import shipped_tyre_dir
+    from evdiff.parameters.tyres import shipped_tyre_dir
 
     t_start = time.perf_counter()
     car, car_path = resolve_vehicle(vehicle)

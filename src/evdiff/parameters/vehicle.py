@@ -182,7 +182,7 @@ class Vehicle(_Section):
 
     def tyre_path(self) -> Path:
         """The .tir file this vehicle uses, resolved (shipped name or path)."""
-        from evdiff.tyre import resolve_tyre_path
+        from evdiff.parameters.tyres import resolve_tyre_path
 
         return resolve_tyre_path(self.tyre.file, relative_to=self.base_dir)
 

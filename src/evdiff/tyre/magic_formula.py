@@ -31,7 +31,7 @@ from evdiff.tyre.mf61 import (
     mf_peak_friction,
     mf_slip_stiffness,
 )
-from evdiff.tyre.tir import read_tir, resolve_tyre_path
+from evdiff.tyre.tir import read_tir
 
 __all__ = ["MagicFormula"]
 
@@ -135,13 +135,13 @@ class MagicFormula:
 
     @classmethod
     def from_tir(cls, path, **overrides) -> MagicFormula:
-        """Read a ``.tir`` file (a path, or the bare name of a shipped tyre).
+        """Read the ``.tir`` file at ``path``.
 
         Parameters
         ----------
         path : str or pathlib.Path
-            ``'FSAE_Defaults.tir'`` or any path; see
-            :func:`evdiff.tyre.tir.resolve_tyre_path`.
+            The file: absolute, or relative to the working directory. Finding a tyre by
+            name is the caller's business; this layer reads the file it is handed.
         **overrides : float
             Replace any coefficient or scaling factor, e.g. ``LMUX=0.6, LMUY=0.6`` for a
             road with 60 % of the test-rig grip (case-insensitive names).
@@ -149,11 +149,11 @@ class MagicFormula:
         Raises
         ------
         TirError
-            If the file cannot be read or is invalid.
+            If the file does not exist, cannot be read or is invalid (naming the file).
         EvdiffInputError
             If an override names no coefficient or has a non-physical value.
         """
-        tir = read_tir(resolve_tyre_path(path))
+        tir = read_tir(path)
         values = tir.coefficients()
         _apply_overrides(values, overrides, tir.path)
         return cls(values, source=tir.path, tyre_side=tir.tyre_side)

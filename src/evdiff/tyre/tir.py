@@ -44,20 +44,12 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 from evdiff.errors import TirError
 from evdiff.tyre.coefficients import DEFAULTS, NAMES
 
-__all__ = [
-    "TirFile",
-    "read_tir",
-    "shipped_tyre_dir",
-    "shipped_tyre_path",
-    "resolve_tyre_path",
-    "SUPPORTED_FITTYP",
-]
+__all__ = ["TirFile", "read_tir", "SUPPORTED_FITTYP"]
 
 #: FITTYP values whose force and moment equations are implemented (MF 6.1 and 6.2 share
 #: them, TYRE.md section 8).
@@ -457,73 +449,3 @@ def read_tir(path: str | Path) -> TirFile:
     return TirFile(
         path=path, values=values, units=units, sections=sections, lines=lines, tables=tables
     )
-
-
-# --- where tyre files are -------------------------------------------------------------
-
-
-def shipped_tyre_dir() -> Path:
-    """The folder of the tyre property files shipped with evdiff."""
-    return Path(str(resources.files("evdiff.parameters").joinpath("tyres")))
-
-
-def shipped_tyre_path(name: str) -> Path:
-    """Path of the shipped tyre file ``name`` (e.g. ``'FSAE_Defaults.tir'``).
-
-    Raises
-    ------
-    TirError
-        If evdiff ships no file of that name (the message lists those it ships).
-    """
-    folder = shipped_tyre_dir()
-    candidate = folder / name
-    if candidate.is_file() and candidate.suffix.lower() == ".tir":
-        return candidate
-    if not name.lower().endswith(".tir") and (folder / f"{name}.tir").is_file():
-        return folder / f"{name}.tir"
-    shipped = ", ".join(sorted(p.name for p in folder.glob("*.tir")))
-    raise TirError(f"{name}: no such shipped tyre file (evdiff ships: {shipped})")
-
-
-def resolve_tyre_path(name_or_path: str | Path, relative_to: str | Path | None = None) -> Path:
-    """Find a tyre property file given by path or by the bare name of a shipped file.
-
-    Tried in order: the path as given (absolute, or relative to ``relative_to`` when that
-    is given, e.g. the folder of the vehicle file that names the tyre, else relative to
-    the working directory), then, for a bare file name, the tyres shipped with evdiff.
-
-    Parameters
-    ----------
-    name_or_path : str or pathlib.Path
-        ``'FSAE_Defaults.tir'``, ``'tyres/my.tir'``, an absolute path ...
-    relative_to : str or pathlib.Path, optional
-        Folder against which a relative path is resolved first.
-
-    Returns
-    -------
-    pathlib.Path
-
-    Raises
-    ------
-    TirError
-        If no file is found (the message says where it looked).
-    """
-    given = Path(name_or_path)
-    tried: list[Path] = []
-    if given.is_absolute():
-        tried.append(given)
-    else:
-        if relative_to is not None:
-            tried.append(Path(relative_to) / given)
-        tried.append(given)
-    for candidate in tried:
-        if candidate.is_file():
-            return candidate
-    if len(given.parts) == 1:
-        try:
-            return shipped_tyre_path(given.name)
-        except TirError:
-            pass
-        tried.append(shipped_tyre_dir() / given.name)
-    looked = ", ".join(str(p) for p in tried)
-    raise TirError(f"{name_or_path}: tyre property file not found (looked for {looked})")
