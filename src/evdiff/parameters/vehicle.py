@@ -11,6 +11,10 @@ Wheel numbering follows the paper: 1 front-left, 2 front-right, 3 rear-right, 4 
 from __future__ import annotations
 
 import functools
+import math
+import types
+import typing
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Literal
 
@@ -18,7 +22,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from evdiff._yamlfile import line_of, problem, read_yaml
-from evdiff.errors import VehicleFileError
+from evdiff.errors import EvdiffInputError, VehicleFileError
+from evdiff.parameters.tyres import ScalingFactors
 
 PRESET_DIR = Path(__file__).parent / "presets"
 
@@ -106,9 +111,21 @@ class Powertrain(_Section):
 
 
 class Tyre(_Section):
+    """The Magic Formula tyre: a .tir file, its scaling factors as changed here, and the
+    road. The tyre model is the file with ``scaling`` replacing the file's
+    [SCALING_COEFFICIENTS] entries, then ``road_friction_scale`` multiplying LMUX and LMUY:
+    the road's grip over the tyre as scaled."""
+
     file: str = Field(min_length=1, description="MF 6.1 .tir file: a shipped name or a path (relative to the vehicle file)")
-    road_friction_scale: float = Field(gt=0, description="LMUX = LMUY: road grip / test-rig grip")
-    pressure_Pa: float | None = Field(default=None, gt=0, description="inflation pressure; None = the file's INFLPRES")
+    scaling: ScalingFactors = Field(
+        default_factory=ScalingFactors,
+        description="MF 6.1 scaling factors (LKY, LMUY, ... any case) that replace the file's; each >= 0, and > 0 "
+                    "for LFZO, LMUX, LMUY. Empty: the file's as fitted")
+    road_friction_scale: float = Field(
+        gt=0, allow_inf_nan=False,
+        description="road grip / test-rig grip: multiplies LMUX and LMUY (the file's, or those of scaling)")
+    pressure_Pa: float | None = Field(default=None, gt=0, allow_inf_nan=False,
+                                      description="inflation pressure; None = the file's INFLPRES")
 
 
 class SpeedUnit(_Section):
@@ -186,10 +203,16 @@ class Vehicle(_Section):
 
         return resolve_tyre_path(self.tyre.file, relative_to=self.base_dir)
 
-    def magic_formula(self):
-        """The tyre model with the road friction scaling applied (LMUX = LMUY)."""
+    def magic_formula(self, road_friction_scale: float | None = None):
+        """The tyre model: the .tir file with ``tyre.scaling`` replacing its scaling
+        factors, and LMUX, LMUY then multiplied by the road grip, the vehicle's
+        ``tyre.road_friction_scale`` or the ``road_friction_scale`` given (1.0: the tyre
+        as scaled, on the test rig's surface)."""
+        road = self.tyre.road_friction_scale if road_friction_scale is None else road_friction_scale
+        if isinstance(road, bool) or not isinstance(road, (int, float)) or not (math.isfinite(road) and road > 0):
+            raise EvdiffInputError(f"road_friction_scale must be a finite number > 0, got {road!r}")
         path = self.tyre_path()
-        return _tyre(str(path), path.stat().st_mtime_ns, self.tyre.road_friction_scale)
+        return _tyre(str(path), path.stat().st_mtime_ns, self.tyre.scaling, float(road))
 
     def replace(self, **changes) -> "Vehicle":
         """A copy with dotted-path changes, validated: ``v.replace(**{"chassis.mass_kg": 300})``."""
@@ -200,23 +223,80 @@ class Vehicle(_Section):
 
 
 @functools.lru_cache(maxsize=64)
-def _tyre(path: str, mtime_ns: int, friction_scale: float):
-    """Read a .tir once per (file version, scaling): vehicles of a sweep share it."""
+def _tyre(path: str, mtime_ns: int, scaling: ScalingFactors, road: float):
+    """Read a .tir once per (file version, scaling, road): vehicles of a sweep share it."""
     from evdiff.tyre import MagicFormula
 
-    return MagicFormula.from_tir(path, LMUX=friction_scale, LMUY=friction_scale)
+    tyre = MagicFormula.from_tir(path, **scaling)
+    return tyre.with_scaling(LMUX=road * tyre.coefficient("LMUX"), LMUY=road * tyre.coefficient("LMUY"))
+
+
+def parameter_path(dotted: str, *, leaf: bool = True) -> str:
+    """The stored spelling of the dotted vehicle path ``dotted``, checked against the
+    schema: ``'tyre.scaling.lky'`` -> ``'tyre.scaling.LKY'``.
+
+    A field typed as a free mapping (``tyre.scaling``) takes a key that the data may not
+    hold yet, checked by the mapping's ``canonical_key`` when it has one; every other
+    part must be a field. With ``leaf`` a section is refused too.
+
+    Raises
+    ------
+    VehicleFileError
+        Naming the path and what is wrong with it.
+    """
+    node, done = Vehicle, []
+    for part in dotted.split("."):
+        part, node = _step(node, part, dotted, ".".join(done) or "the vehicle file")
+        done.append(part)
+    if leaf and (_is_section(node) or _is_mapping(node)):
+        held = ", ".join(node.model_fields) if _is_section(node) else f"one per key, {dotted}.KEY"
+        raise VehicleFileError(f"'{dotted}' is a section of the vehicle file, not a parameter (its parameters: {held})")
+    return ".".join(done)
+
+
+def _step(node, part: str, dotted: str, where: str):
+    """(part as stored, the type below it) of one step of :func:`parameter_path` from the
+    type ``node`` (a section, a free mapping or a value), found at ``where``."""
+    if _is_section(node):
+        if part not in node.model_fields:
+            raise VehicleFileError(f"unknown vehicle parameter '{dotted}' (not a vehicle parameter: {where} holds "
+                                   f"{', '.join(node.model_fields)})")
+        return part, _field_type(node.model_fields[part].annotation)
+    if _is_mapping(node):
+        try:
+            key = node.canonical_key(part) if hasattr(node, "canonical_key") else part
+        except ValueError as exc:
+            raise VehicleFileError(f"unknown vehicle parameter '{dotted}': {exc}") from None
+        args = typing.get_args(node)
+        return key, (args[1] if len(args) == 2 else None)
+    raise VehicleFileError(f"unknown vehicle parameter '{dotted}' (not a vehicle parameter: {where} is a value, "
+                           "not a section)")
+
+
+def _field_type(annotation):
+    """The type of a field, without the ``None`` of an optional one."""
+    if typing.get_origin(annotation) not in (typing.Union, types.UnionType):
+        return annotation
+    args = [a for a in typing.get_args(annotation) if a is not type(None)]
+    return args[0] if len(args) == 1 else annotation
+
+
+def _is_section(tp) -> bool:
+    return isinstance(tp, type) and issubclass(tp, BaseModel)
+
+
+def _is_mapping(tp) -> bool:
+    origin = typing.get_origin(tp) or tp
+    return isinstance(origin, type) and issubclass(origin, Mapping)
 
 
 def _set_dotted(data: dict, dotted: str, value) -> None:
-    keys = dotted.split(".")
+    """Set ``dotted`` in a model dump: a known path, or a new key under a free mapping."""
+    *head, last = parameter_path(dotted, leaf=False).split(".")
     node = data
-    for k in keys[:-1]:
-        if not isinstance(node, dict) or k not in node:
-            raise VehicleFileError(f"unknown vehicle parameter '{dotted}'")
-        node = node[k]
-    if not isinstance(node, dict) or keys[-1] not in node:
-        raise VehicleFileError(f"unknown vehicle parameter '{dotted}'")
-    node[keys[-1]] = value
+    for key in head:
+        node = node[key]
+    node[last] = value
 
 
 def _format_errors(err: ValidationError, origin: str, root: yaml.Node | None) -> str:

@@ -33,9 +33,18 @@ from evdiff.tyre.mf61 import (
 )
 from evdiff.tyre.tir import read_tir
 
-__all__ = ["MagicFormula"]
+__all__ = ["MagicFormula", "SCALING_FACTORS", "DIVISOR_FACTORS"]
 
 _NAME_SET = frozenset(NAMES)
+
+SCALING_FACTORS: tuple[str, ...] = NAMES[: NAMES.index("FNOMIN")]
+"""The MF 6.1 scaling factors the evaluator reads (TYRE.md section 1): the L-names that
+head :data:`~evdiff.tyre.coefficients.NAMES` (``LONGVL``, a speed, is not one)."""
+
+DIVISOR_FACTORS = ("LFZO", "LMUX", "LMUY")
+"""Scaling factors the kernels divide by, so they must be > 0: LFZO through the scaled
+nominal load Fz0' = LFZO FNOMIN (4.E2a), LMUX and LMUY through the peak forces D = mu Fz
+in the stiffness factors B = K / (C D) (4.E16, 4.E26). Every other factor may be 0."""
 
 
 # --- vectorised loops over the scalar kernels --------------------------------------------
@@ -373,7 +382,7 @@ def _apply_overrides(values: dict, overrides: dict, source) -> None:
 def _validate(values: dict, source) -> None:
     """Refuse values that would make the kernels divide by zero or lose meaning."""
     where = f"{source}: " if source is not None else ""
-    for name in ("FNOMIN", "UNLOADED_RADIUS", "NOMPRES", "LONGVL", "LFZO", "LMUX", "LMUY"):
+    for name in ("FNOMIN", "UNLOADED_RADIUS", "NOMPRES", "LONGVL", *DIVISOR_FACTORS):
         if name in values and not values[name] > 0.0:
             raise EvdiffInputError(f"{where}{name} = {values[name]:g} must be > 0")
     for name in ("VXLOW", "LMUV"):

@@ -50,6 +50,7 @@ powertrain:
 
 tyre:
   file: FSAE_Defaults_PKX2_0.tir  # not given (the paper's TTC fit is not public): MFeval's FSAE_Defaults.tir with PKX2 = 0, because with -80 the slip stiffness turns negative above 1625 N, which a loaded rear wheel reaches
+  scaling: {}                     # not given: the file's [SCALING_COEFFICIENTS] as fitted (all 1). A factor here (e.g. LKY: 0.8, any MF 6.1 L-name) replaces the file's; road_friction_scale then multiplies LMUX and LMUY
   road_friction_scale: 1.0        # not given: the paper's tyre is a Tire Test Consortium rig fit, used as fitted; this file's rig grip (mu_y 3.0, mu_x 2.5 at 1000 N) is the same kind of level, so the paper's 1.5 g tests stay below the limit as its results imply. Dry asphalt is nearer 0.5-0.6; REPORT.md's sensitivity table shows what holds there
   pressure_Pa: null               # the file's INFLPRES (85 kPa, its nominal)
 
