@@ -100,6 +100,16 @@ def test_user_vehicle_file_and_sets(tmp_path):
     assert out["metrics"]["e_beta"] != default["e_beta"]
 
 
+def test_vehicle_set_tyre_scaling_factor():
+    """--vehicle-set reaches a factor the vehicle file does not hold yet (tyre.scaling)."""
+    out = run_json("--scenario", "step-0.1", "--vehicle-set", "tyre.scaling.lky=0.8")
+    car = load_vehicle("fsae-ev").replace(**{"tyre.scaling.LKY": 0.8})
+    _same_metrics(out, simulate(car, "side-slip-pid", "step-0.1"))
+    assert out["metrics"]["e_beta"] != simulate("fsae-ev", "side-slip-pid", "step-0.1").metrics()["e_beta"]
+    res = run("--vehicle-set", "tyre.scaling.LKZ=0.8")
+    assert res.exit_code == 2 and "unknown MF 6.1 scaling factor 'LKZ'" in res.stderr, res.output
+
+
 @pytest.mark.parametrize("args, words", [
     (("--controller", "open-diff"), ["unknown controller", "open-diff"]),
     (("--scenario", "no-such-test"), ["no-such-test", "no such scenario"]),

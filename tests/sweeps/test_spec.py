@@ -81,6 +81,11 @@ SPEC_HEAD = "vehicle: fsae-ev\ncontrollers: [side-slip-pid]\nscenario: step-0.1\
 @pytest.mark.parametrize("body, field, line, words", [
     ("grid:\n  vehicle.chassis.mas_kg: [300, 320]\n", "grid.vehicle.chassis.mas_kg", 5, "not a vehicle parameter"),
     ("grid:\n  vehicle.chassis: [1]\n", "grid.vehicle.chassis", 5, "section"),
+    ("grid:\n  vehicle.tyre.scaling.LKZ: [1.0]\n", "grid.vehicle.tyre.scaling.LKZ", 5,
+     "unknown MF 6.1 scaling factor 'LKZ'"),
+    ("fixed:\n  vehicle.tyre.scaling: {LKY: 1.2}\n", "fixed.vehicle.tyre.scaling", 5, "section"),
+    ("monte_carlo:\n  samples: 2\n  seed: 1\n  parameters:\n    vehicle.tyre.scaling.lmx: {dist: uniform, low: 0.9, high: 1.1}\n",
+     "monte_carlo.parameters.vehicle.tyre.scaling.lmx", 8, "unknown MF 6.1 scaling factor 'lmx'"),
     ("grid:\n  controller.kq: [0.3]\n", "grid.controller.kq", 5, "not a controller setting"),
     ("grid:\n  scenario.amplitude: [0.1]\n", "grid.scenario.amplitude", 5, "not a scenario field"),
     ("grid:\n  mass_kg: [300]\n", "grid.mass_kg", 5, "must start with"),
@@ -124,3 +129,28 @@ def test_vehicle_and_scenario_paths_relative_to_the_spec(write_spec, tmp_path):
     r = load_spec(write_spec("vehicle: car.yaml\nscenario: steer.yaml\n"))
     assert r.vehicle.chassis.mass_kg == 300.0
     assert r.scenario.kind == "sine" and r.scenario.amplitude_rad == 0.05
+
+
+def test_tyre_scaling_factors_in_fixed_grid_and_monte_carlo(tiny_spec):
+    """A factor the vehicle file does not hold yet is a parameter; its column is spelled
+    upper case, and each run's vehicle gets it."""
+    from evdiff.sweeps.runner import build_simulation
+
+    mc = {"samples": 2, "seed": 5, "parameters": {"vehicle.tyre.scaling.lkx": {"dist": "uniform", "low": 0.8,
+                                                                               "high": 1.2}}}
+    spec = resolve_spec(tiny_spec(fixed={"vehicle.tyre.scaling.lmuy": 0.9},
+                                  grid={"vehicle.tyre.scaling.Lky": [0.8, 1.2]}, monte_carlo=mc))
+    cols = ["vehicle.tyre.scaling.LMUY", "vehicle.tyre.scaling.LKY", "vehicle.tyre.scaling.LKX"]
+    assert list(spec.columns.values()) == cols
+    runs = spec.runs()
+    assert len(runs) == 2 * 2 * 2 and all(set(r["params"]) == set(cols) for r in runs)
+    for run in runs[:4:3]:
+        scaling = build_simulation(spec.context, run).vehicle.tyre.scaling
+        assert dict(scaling) == {"LMUY": 0.9, "LKY": run["params"]["vehicle.tyre.scaling.LKY"],
+                                 "LKX": run["params"]["vehicle.tyre.scaling.LKX"]}
+    assert spec.column_types()["vehicle.tyre.scaling.LKY"] == "float"
+
+
+def test_one_factor_in_two_spellings_is_refused(tiny_spec):
+    with pytest.raises(SweepSpecError, match="names the same parameter"):
+        resolve_spec(tiny_spec(fixed={"vehicle.tyre.scaling.lky": 0.9}, grid={"vehicle.tyre.scaling.LKY": [1.2]}))

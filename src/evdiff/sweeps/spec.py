@@ -342,15 +342,12 @@ class ResolvedSpec:
                       f"(e.g. vehicle.chassis.mass_kg, controller.side_slip.kp, scenario.amplitude_rad)")
         prefix, rest = key.split(".", 1)
         if prefix == "vehicle":
-            node = self.vehicle.model_dump()
-            for part in rest.split("."):
-                if not isinstance(node, dict) or part not in node:
-                    fail(loc, f"'{rest}' is not a vehicle parameter (e.g. chassis.mass_kg, tyre.road_friction_scale)")
-                node = node[part]
-            if isinstance(node, dict):
-                fail(loc, f"'{rest}' is a section of the vehicle file, not a parameter "
-                          f"(its parameters: {', '.join(node)})")
-            return key
+            from evdiff.parameters.vehicle import parameter_path
+
+            try:  # the vehicle schema decides, so a free mapping's new key (tyre.scaling.LKY) is one
+                return f"vehicle.{parameter_path(rest)}"
+            except EvdiffInputError as exc:
+                fail(loc, str(exc))
         if prefix == "scenario":
             if rest not in self._scenario_fields:
                 fail(loc, f"'{rest}' is not a scenario field (fields: {', '.join(sorted(self._scenario_fields))})")
