@@ -67,7 +67,7 @@ def _flatten(data: dict, prefix: str = "") -> dict:
     out = {}
     for k, v in data.items():
         key = f"{prefix}{k}"
-        if isinstance(v, dict):
+        if isinstance(v, dict) and v:  # an empty mapping (tyre.scaling: {}) is a value to list
             out.update(_flatten(v, key + "."))
         else:
             out[key] = v

@@ -3,9 +3,9 @@
 The grid crosses the road grip (``tyre.road_friction_scale``: the Magic Formula LMUX = LMUY
 against the test-rig fit) with the front share of the roll stiffness
 (``suspension.roll_stiffness_front_fraction``, the damping split set equal), and adds one
-tyre-stiffness point: the cornering stiffness scaled by :data:`LKY_VARIATION` (the .tir
-scaling factor LKY, not a vehicle field, so a derived copy of the vehicle's tyre file is
-written to a temporary folder for it) at the vehicle's own grip and split, and one point
+tyre-stiffness point: the cornering stiffness scaled by :data:`LKY_VARIATION` (the MF 6.1
+scaling factor ``tyre.scaling.LKY``, relative to the vehicle's own) at the vehicle's own
+grip and split, and one point
 beyond the paper: dry-asphalt grip (:data:`SLIP_LIMIT_SCALE`) with evdiff's optional
 wheel-slip limiter on (``controllers.slip_limit``). At every point
 the 12 runs are repeated and every claim of :mod:`evdiff.experiments.claims` evaluated.
@@ -13,10 +13,7 @@ the 12 runs are repeated and every claim of :mod:`evdiff.experiments.claims` eva
 
 from __future__ import annotations
 
-import re
-import tempfile
 from dataclasses import dataclass, field
-from pathlib import Path
 
 FRICTION_SCALES = (0.4, 0.6, 0.8, 1.0)
 """Road grip over the rig fit's: 1.0 is the fit as is (mu_y ~3 at 1000 N); 0.5-0.6 is
@@ -36,7 +33,8 @@ rig fit)."""
 
 @dataclass(frozen=True)
 class GridPoint:
-    """One point of the study: the changes to the vehicle, and LKY for the tyre."""
+    """One point of the study: the changes to the vehicle; ``lky`` scales the vehicle's
+    own cornering stiffness factor."""
 
     road_friction_scale: float
     front_fraction: float
@@ -50,11 +48,15 @@ class GridPoint:
             text += f" LKY{self.lky:g}"
         return text + (" slip limit" if self.slip_limit else "")
 
-    def changes(self) -> dict:
-        return {"tyre.road_friction_scale": self.road_friction_scale,
-                "suspension.roll_stiffness_front_fraction": self.front_fraction,
-                "suspension.roll_damping_front_fraction": self.front_fraction,
-                "controllers.slip_limit.enabled": self.slip_limit}
+    def changes(self, vehicle) -> dict:
+        """The dotted changes that make ``vehicle`` this point."""
+        out = {"tyre.road_friction_scale": self.road_friction_scale,
+               "suspension.roll_stiffness_front_fraction": self.front_fraction,
+               "suspension.roll_damping_front_fraction": self.front_fraction,
+               "controllers.slip_limit.enabled": self.slip_limit}
+        if self.lky != 1.0:
+            out["tyre.scaling.LKY"] = self.lky * vehicle.magic_formula().coefficient("LKY")
+        return out
 
 
 def grid(vehicle=None) -> list[GridPoint]:
@@ -82,25 +84,6 @@ def is_own_point(point: GridPoint, vehicle) -> bool:
             and point.road_friction_scale == vehicle.tyre.road_friction_scale
             and point.front_fraction == s.roll_stiffness_front_fraction
             and point.front_fraction == s.roll_damping_front_fraction)
-
-
-def _scaled_tyre(vehicle, lky: float, folder: Path) -> Path:
-    """A copy of ``vehicle``'s .tir file with LKY multiplied by ``lky``, in ``folder``."""
-    src = vehicle.tyre_path()
-    text = src.read_text()
-    pattern = re.compile(r"^(\s*LKY\s*=\s*)([-+0-9.eE]+)", re.MULTILINE | re.IGNORECASE)
-    m = pattern.search(text)
-    if m:
-        text = text[:m.start(2)] + f"{float(m.group(2)) * lky:g}" + text[m.end(2):]
-    else:
-        head = re.search(r"^\[SCALING_COEFFICIENTS\][^\n]*\n", text, re.MULTILINE | re.IGNORECASE)
-        if head is None:
-            text += f"\n[SCALING_COEFFICIENTS]\nLKY = {lky:g}\n"
-        else:
-            text = text[:head.end()] + f"LKY = {lky:g}\n" + text[head.end():]
-    dst = folder / f"{src.stem}_LKY{lky:g}{src.suffix}"
-    dst.write_text(text)
-    return dst
 
 
 @dataclass
@@ -143,18 +126,15 @@ def run_sensitivity(vehicle, progress=None, reuse: dict | None = None) -> Sensit
 
     points = grid(vehicle)
     runs, results, own = {}, {}, {}
-    with tempfile.TemporaryDirectory(prefix="evdiff-sens-") as tmp:
-        for p in points:
-            own[p.label] = is_own_point(p, vehicle)
-            if own[p.label] and reuse is not None:
-                runs[p.label] = reuse
-                if progress is not None:
-                    for _ in range(len(SCENARIOS) * len(CONTROLLERS)):
-                        progress(f"sensitivity {p.label}: as run")
-            else:
-                car = vehicle.replace(**p.changes())
-                if p.lky != 1.0:
-                    car = car.replace(**{"tyre.file": str(_scaled_tyre(vehicle, p.lky, Path(tmp)))})
-                runs[p.label] = run_matrix(car, progress, label=f"sensitivity {p.label}: ")
-            results[p.label] = C.evaluate(records(runs[p.label]))
+    for p in points:
+        own[p.label] = is_own_point(p, vehicle)
+        if own[p.label] and reuse is not None:
+            runs[p.label] = reuse
+            if progress is not None:
+                for _ in range(len(SCENARIOS) * len(CONTROLLERS)):
+                    progress(f"sensitivity {p.label}: as run")
+        else:
+            car = vehicle.replace(**p.changes(vehicle))
+            runs[p.label] = run_matrix(car, progress, label=f"sensitivity {p.label}: ")
+        results[p.label] = C.evaluate(records(runs[p.label]))
     return SensitivityResult(points, runs, results, own)
