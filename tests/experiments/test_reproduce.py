@@ -16,7 +16,8 @@ from evdiff.experiments import claims as C
 from evdiff.experiments import figures as F
 from evdiff.experiments import report as R
 from evdiff.experiments import sensitivity as S
-from evdiff.experiments.reproduce import CONTROLLERS, SCENARIOS, TABLE2_COLUMNS, records_from_frame
+from evdiff.experiments.paper import CONTROLLERS, SCENARIOS, TABLE2_COLUMNS
+from evdiff.experiments.runs import records_from_frame
 from evdiff.parameters.vehicle import PRESET_DIR, load_vehicle
 
 runner = CliRunner()

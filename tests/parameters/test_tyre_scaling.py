@@ -13,8 +13,8 @@ import yaml
 from evdiff.errors import EvdiffInputError, VehicleFileError
 from evdiff.parameters.tyres import ScalingFactors
 from evdiff.parameters.vehicle import PRESET_DIR, load_vehicle, validate_vehicle
-from evdiff.tyre.magic_formula import DIVISOR_FACTORS, SCALING_FACTORS
 from evdiff.tyre.coefficients import NAMES
+from evdiff.tyre.magic_formula import DIVISOR_FACTORS, SCALING_FACTORS
 
 LOADS = np.array([300.0, 800.0, 1500.0])
 

@@ -14,7 +14,7 @@ from evdiff.cli._common import input_errors
 def _summary(console, result) -> None:
     from rich.table import Table
 
-    from evdiff.experiments.reproduce import CONTROLLER_LABELS
+    from evdiff.experiments.paper import CONTROLLER_LABELS
 
     table = Table(title=f"Table 2 analogue: {result.vehicle.name}")
     for col, just in (("test", "left"), ("method", "left"), ("e_beta (rad)", "right"), ("e_r (rad/s)", "right"),

@@ -2,7 +2,7 @@
 
 A claim reads the rows of the 12 runs (``{(scenario, controller): row}``, the columns of
 ``runs.csv``: the E34-E36 metrics and the features of
-:func:`evdiff.experiments.reproduce.run_features`) and returns whether it holds and the
+:func:`evdiff.experiments.runs.run_features`) and returns whether it holds and the
 numbers that decide it. The criteria are explicit and fixed here; no run's numbers feed
 back into them:
 
@@ -28,7 +28,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from evdiff.experiments.reproduce import (
+from evdiff.experiments.paper import (
     CONTROLLER_LABELS, CONTROLLERS, PROPOSED, SETTLE_BAND_FRACTION, SETTLE_BAND_MIN_RAD, TAIL_S,
 )
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from evdiff.experiments.reproduce import CONTROLLER_LABELS, CONTROLLERS, SCENARIO_LABELS, SCENARIOS
+from evdiff.experiments.paper import CONTROLLER_LABELS, CONTROLLERS, SCENARIO_LABELS, SCENARIOS
 
 COLOURS = {"equal-torque": "tab:blue", "ackermann": "tab:orange", "side-slip-pid": "tab:green"}
 SIGNALS = (

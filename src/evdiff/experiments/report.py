@@ -12,10 +12,11 @@ import re
 from pathlib import Path
 
 from evdiff.experiments import claims as C
-from evdiff.experiments.reproduce import (
-    CONTROLLER_LABELS, CONTROLLERS, PROPOSED, SCENARIO_LABELS, SCENARIOS, table2_markdown,
-)
-from evdiff.models.vehicle import G
+from evdiff.experiments import sensitivity as S
+from evdiff.experiments.paper import CONTROLLER_LABELS, CONTROLLERS, PROPOSED, SCENARIO_LABELS, SCENARIOS
+from evdiff.experiments.runs import table2_markdown
+from evdiff.models.linear import LinearModel
+from evdiff.models.vehicle import G, motor_torque_limits, static_loads
 
 YAW_CLAIMS = ("step0.1-neutral", "step0.12-pid-closest", "sine0.1-yaw", "sine0.13-pid-best", "sine0.13-et-between",
               "table2-yaw")
@@ -169,11 +170,10 @@ def _beta_zero_speed(lin) -> float | None:
 
 
 def _rig_mu(vehicle) -> float:
-    """mu_y of the tyre file as fitted (no road scaling) at the static rear load."""
-    from evdiff.models.vehicle import static_loads
-    from evdiff.tyre import MagicFormula
-
-    return float(MagicFormula.from_tir(vehicle.tyre_path()).peak_friction(float(static_loads(vehicle)[2]))[1])
+    """mu_y of the vehicle's tyre on the test rig (road_friction_scale 1) at the static rear
+    load, at the file's pressure."""
+    rig = vehicle.magic_formula(road_friction_scale=1.0)
+    return float(rig.peak_friction(float(static_loads(vehicle)[2]))[1])
 
 
 def _row(runs, sc, c):
@@ -195,10 +195,6 @@ def _demand_g(scenario, wheelbase) -> float:
 
 
 def physics_section(vehicle, runs, results, sens) -> list[str]:
-    from evdiff.experiments import sensitivity as S
-    from evdiff.models.linear import LinearModel
-    from evdiff.models.vehicle import static_loads
-
     lines = ["## 5. Why: the physics behind the verdicts", ""]
     v = runs[(SCENARIOS[0], CONTROLLERS[0])].solution.scenario.speed_mps
     static = static_loads(vehicle)
@@ -302,7 +298,7 @@ def physics_section(vehicle, runs, results, sens) -> list[str]:
     # (d) what limits the side-slip controller
     rows = {sc: _row(runs, sc, PROPOSED) for sc in SCENARIOS}
     pt = vehicle.powertrain
-    limit_v = min(pt.torque_cap_Nm, pt.peak_power_W * vehicle.wheels.radius_m / v)
+    limit_v = float(motor_torque_limits(vehicle, [v / vehicle.wheels.radius_m])[0])  # free rolling at v
     worst = max(SCENARIOS, key=lambda sc: rows[sc]["peak_abs_torque_difference"])
     at_limit = max(rows[sc]["motor_limit_fraction"] for sc in SCENARIOS)
     text = ("**What limits the side-slip controller.** Its torque difference peaks at "
@@ -491,8 +487,6 @@ def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivit
     if sensitivity is None:
         lines += ["Not run (`--no-sensitivity`).", ""]
     else:
-        from evdiff.experiments import sensitivity as S
-
         lines += [
             "Columns: road_friction_scale / roll_stiffness_front_fraction (the damping split set equal); "
             f"the column marked LKY scales the tyre's cornering stiffness by LKY = {S.LKY_VARIATION:g} at the "

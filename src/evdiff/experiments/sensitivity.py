@@ -15,6 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from evdiff.experiments import claims as C
+from evdiff.experiments.paper import CONTROLLERS, SCENARIOS
+from evdiff.experiments.runs import records, run_matrix
+
 FRICTION_SCALES = (0.4, 0.6, 0.8, 1.0)
 """Road grip over the rig fit's: 1.0 is the fit as is (mu_y ~3 at 1000 N); 0.5-0.6 is
 nearer a racing slick on dry asphalt; at 0.4 the grip is below what the paper's tests ask
@@ -121,9 +125,6 @@ class SensitivityResult:
 def run_sensitivity(vehicle, progress=None, reuse: dict | None = None) -> SensitivityResult:
     """Run the 12 runs at every :func:`grid` point of ``vehicle`` and evaluate the claims.
     ``reuse``: the runs of ``vehicle`` as it is, used for the point equal to it."""
-    from evdiff.experiments import claims as C
-    from evdiff.experiments.reproduce import CONTROLLERS, SCENARIOS, records, run_matrix
-
     points = grid(vehicle)
     runs, results, own = {}, {}, {}
     for p in points:
