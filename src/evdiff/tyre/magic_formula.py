@@ -31,11 +31,20 @@ from evdiff.tyre.mf61 import (
     mf_peak_friction,
     mf_slip_stiffness,
 )
-from evdiff.tyre.tir import read_tir, resolve_tyre_path
+from evdiff.tyre.tir import read_tir
 
-__all__ = ["MagicFormula"]
+__all__ = ["MagicFormula", "SCALING_FACTORS", "DIVISOR_FACTORS"]
 
 _NAME_SET = frozenset(NAMES)
+
+SCALING_FACTORS: tuple[str, ...] = NAMES[: NAMES.index("FNOMIN")]
+"""The MF 6.1 scaling factors the evaluator reads (TYRE.md section 1): the L-names that
+head :data:`~evdiff.tyre.coefficients.NAMES` (``LONGVL``, a speed, is not one)."""
+
+DIVISOR_FACTORS = ("LFZO", "LMUX", "LMUY")
+"""Scaling factors the kernels divide by, so they must be > 0: LFZO through the scaled
+nominal load Fz0' = LFZO FNOMIN (4.E2a), LMUX and LMUY through the peak forces D = mu Fz
+in the stiffness factors B = K / (C D) (4.E16, 4.E26). Every other factor may be 0."""
 
 
 # --- vectorised loops over the scalar kernels --------------------------------------------
@@ -135,13 +144,13 @@ class MagicFormula:
 
     @classmethod
     def from_tir(cls, path, **overrides) -> MagicFormula:
-        """Read a ``.tir`` file (a path, or the bare name of a shipped tyre).
+        """Read the ``.tir`` file at ``path``.
 
         Parameters
         ----------
         path : str or pathlib.Path
-            ``'FSAE_Defaults.tir'`` or any path; see
-            :func:`evdiff.tyre.tir.resolve_tyre_path`.
+            The file: absolute, or relative to the working directory. Finding a tyre by
+            name is the caller's business; this layer reads the file it is handed.
         **overrides : float
             Replace any coefficient or scaling factor, e.g. ``LMUX=0.6, LMUY=0.6`` for a
             road with 60 % of the test-rig grip (case-insensitive names).
@@ -149,11 +158,11 @@ class MagicFormula:
         Raises
         ------
         TirError
-            If the file cannot be read or is invalid.
+            If the file does not exist, cannot be read or is invalid (naming the file).
         EvdiffInputError
             If an override names no coefficient or has a non-physical value.
         """
-        tir = read_tir(resolve_tyre_path(path))
+        tir = read_tir(path)
         values = tir.coefficients()
         _apply_overrides(values, overrides, tir.path)
         return cls(values, source=tir.path, tyre_side=tir.tyre_side)
@@ -373,7 +382,7 @@ def _apply_overrides(values: dict, overrides: dict, source) -> None:
 def _validate(values: dict, source) -> None:
     """Refuse values that would make the kernels divide by zero or lose meaning."""
     where = f"{source}: " if source is not None else ""
-    for name in ("FNOMIN", "UNLOADED_RADIUS", "NOMPRES", "LONGVL", "LFZO", "LMUX", "LMUY"):
+    for name in ("FNOMIN", "UNLOADED_RADIUS", "NOMPRES", "LONGVL", *DIVISOR_FACTORS):
         if name in values and not values[name] > 0.0:
             raise EvdiffInputError(f"{where}{name} = {values[name]:g} must be > 0")
     for name in ("VXLOW", "LMUV"):
