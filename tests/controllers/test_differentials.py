@@ -107,7 +107,7 @@ def test_side_slip_pid_hands_over_to_open_differential_at_low_speed(fsae):
     cmd = c.step(measurement(3.0))
     assert cmd["torque_rl_Nm"] == cmd["torque_rr_Nm"]  # below handover_speed_mps = 5: open differential
     cmd = c.step(measurement(15.0))
-    assert cmd["torque_rr_Nm"] > cmd["torque_rl_Nm"]  # beta > 0 at speed: more right-rear torque lowers it (ROLL_MODEL 4)
+    assert cmd["torque_rr_Nm"] > cmd["torque_rl_Nm"]  # beta > 0 at speed: more right-rear torque lowers it (docs/linear-model.md section 4)
 
 
 def test_gains_come_from_the_vehicle_file_and_can_be_overridden(fsae):

@@ -1,4 +1,4 @@
-"""The linear roll model (evdiff.models.linear): ROLL_MODEL.md section 6 reproduced, the
+"""The linear roll model (evdiff.models.linear): docs/linear-model.md section 6 reproduced, the
 3x3 steady state against the Z formulas (E17, E31), the section-4 structure result, a
 cross-check against CommonRoad's single-track model, and sign checks."""
 
@@ -15,7 +15,7 @@ from evdiff.parameters.vehicle import load_vehicle
 
 DEG = math.pi / 180
 
-# ROLL_MODEL.md section 6, case A: roll centres at ground (lever = h), R = 0.26 m,
+# docs/linear-model.md section 6, case A: roll centres at ground (lever = h), R = 0.26 m,
 # assumed per-tyre cornering stiffness 30 / 35 kN/rad, no camber, roll steer or gravity term.
 CASE_A = dict(
     mass_kg=318.0, yaw_inertia_kgm2=250.0, roll_inertia_kgm2=18.43, lf_m=0.785, lr_m=0.765,
@@ -41,7 +41,7 @@ def fsae():
     return load_vehicle("fsae-ev")
 
 
-# ---------------------------------------------------------------- ROLL_MODEL.md section 6
+# ---------------------------------------------------------------- docs/linear-model.md section 6
 @pytest.mark.parametrize("name, value", [
     ("C_r", 430.0), ("C_beta", -130000.0), ("C_delta", 60000.0),
     ("D_r", -5196.0), ("D_beta", 6450.0), ("D_delta", 47100.0),
@@ -60,7 +60,7 @@ def test_case_a_zero_coefficients():
 def test_case_a_z_coefficients():
     expected = (-3.6229e13, -5.5282e12, 1.2885e8, -3.3527e14, -3.8597e9, -8.6948e12, -1.0010e8)
     for i, (z, e) in enumerate(zip(case().Z, expected)):
-        assert rel(z, e) < 1e-3, f"Z{i} = {z:.5g}, ROLL_MODEL.md: {e:.5g}"
+        assert rel(z, e) < 1e-3, f"Z{i} = {z:.5g}, docs/linear-model.md: {e:.5g}"
 
 
 def test_case_a_gains():
@@ -109,7 +109,7 @@ def test_case_b_gravity_changes_only_roll():
 
 
 def test_case_c_camber_and_roll_steer():
-    # ROLL_MODEL.md's numbers for C (9.062, 0.1464, 183.0) come out with case B's gravity
+    # docs/linear-model.md's numbers for C (9.062, 0.1464, 183.0) come out with case B's gravity
     # term included: the variants of its script were cumulative. Without the gravity term
     # they are 9.0646, 0.14644, 183.20 N m/deg.
     lin = case(camber_thrust_front=1500.0, camber_thrust_rear=1500.0, roll_steer_front=-0.05,
@@ -195,7 +195,7 @@ def test_state_space_dc_gain_equals_steady_state(fsae, vx):
     np.testing.assert_allclose(lin.eigenvalues, np.linalg.eigvals(a))
 
 
-# ---------------------------------------------------------------- ROLL_MODEL.md section 4 structure
+# ---------------------------------------------------------------- docs/linear-model.md section 4 structure
 def _bicycle(lin: LinearModel, cf_axle: float, cr_axle: float) -> tuple[float, float, float]:
     """Classic single-track gains: (beta/delta, r/delta, K_us)."""
     m, a, b, v = lin.mass_kg, lin.lf_m, lin.lr_m, lin.speed_mps
@@ -346,7 +346,7 @@ def test_signs_fsae_15(fsae):
     lin = LinearModel.from_vehicle(fsae, 15.0)
     z0, z2 = lin.Z[0], lin.Z[2]
     assert z0 < 0 < z2
-    assert lin.side_slip_gain < 0  # more right-rear torque lowers beta (ROLL_MODEL.md section 4)
+    assert lin.side_slip_gain < 0  # more right-rear torque lowers beta (docs/linear-model.md section 4)
     assert lin.beta_per_dFx < 0
     assert lin.yaw_rate_per_dFx > 0  # more right-rear force yaws left
     assert lin.yaw_rate_per_delta > 0 and lin.roll_per_delta > 0  # left steer: yaw left, roll right side down

@@ -39,7 +39,7 @@ def coeffs(m: MagicFormula) -> dict[str, float]:
     return {name: m.coefficient(name) for name in NAMES}
 
 
-# Independent re-statements of TYRE.md sections 2 and 3 (numpy, no epsilons; E unclipped
+# Independent re-statements of docs/tyre.md sections 2 and 3 (numpy, no epsilons; E unclipped
 # since this file keeps E < 1 at the points used).
 def ref_fx0(c, fz, kappa, gamma, pressure):
     fz0p = c["LFZO"] * c["FNOMIN"]
@@ -196,7 +196,7 @@ def test_default_pressure_is_inflpres(mf61):
 
 
 def test_camber_thrust_sign(mf61):
-    """TYRE.md: camber thrust Kyg0 gamma; PKY6 < 0 gives Fy < 0 for gamma > 0 (ISO: top
+    """docs/tyre.md: camber thrust Kyg0 gamma; PKY6 < 0 gives Fy < 0 for gamma > 0 (ISO: top
     leaning right, force to the right)."""
     fz = 6752.0
     assert mf61.camber_stiffness(fz) < 0.0

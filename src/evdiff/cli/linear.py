@@ -1,5 +1,5 @@
 """``evdiff linear``: the linear roll model's steady-state gains, Z coefficients and
-eigenvalues (PAPER.md E17, E18, E24, E31, E32; ROLL_MODEL.md) for one speed or a list."""
+eigenvalues (docs/linear-model.md E17, E18, E24, E31, E32) for one speed or a list."""
 
 from __future__ import annotations
 

@@ -25,7 +25,7 @@ def _summary(console, result) -> None:
                       f"{row.e_r:.5f}", "yes" if row.stable else "[red]no[/red]",
                       "-" if row.stable else f"{row.t_loss:.3f}")
     console.print(table)
-    claims = Table(title="claims of PAPER.md section 6")
+    claims = Table(title="claims of docs/metrics.md section 6")
     claims.add_column("claim")
     claims.add_column("verdict")
     claims.add_column("deciding numbers", overflow="fold")

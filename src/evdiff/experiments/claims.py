@@ -1,4 +1,4 @@
-"""Each qualitative claim of PAPER.md section 6 as a small function of the run results.
+"""Each qualitative claim of docs/metrics.md section 6 as a small function of the run results.
 
 A claim reads the rows of the 12 runs (``{(scenario, controller): row}``, the columns of
 ``runs.csv``: the E34-E36 metrics and the features of

@@ -1,5 +1,5 @@
 """The analogues of the paper's Figures 6-19: for each of the four tests, the signals the
-paper plots (PAPER.md section 6), the three methods on one set of axes:
+paper plots (docs/metrics.md section 6), the three methods on one set of axes:
 
 1. vehicle side slip beta;
 2. yaw rate r against the neutral-steer r* = vx delta / l;

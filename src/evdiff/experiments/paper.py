@@ -1,4 +1,4 @@
-"""The paper's experiments as data (PAPER.md section 6): its methods, its tests, the table
+"""The paper's experiments as data (docs/metrics.md section 6): its methods, its tests, the table
 it reports, and the thresholds evdiff judges a run by where the paper gives none.
 
 The bottom of :mod:`evdiff.experiments`: everything else there reads these names, and this

@@ -1,5 +1,5 @@
 """REPORT.md of ``evdiff reproduce``: the parameters used, the table, each claim of
-PAPER.md section 6 with its verdict and the numbers that decide it, the sensitivity table,
+docs/metrics.md section 6 with its verdict and the numbers that decide it, the sensitivity table,
 a physics explanation written from the run's own numbers, and the list of figures.
 
 Nothing in the report is typed in by hand: every number comes from the runs, the vehicle
@@ -460,7 +460,7 @@ def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivit
         + (f" plus {len(sensitivity.points)} sensitivity points" if sensitivity is not None else "")
         + f"; run and drawn in {wall_time_s:.1f} s.",
         "",
-        f"**{n_ok} of {len(claims)} claims of the paper (PAPER.md section 6) are reproduced** with these "
+        f"**{n_ok} of {len(claims)} claims of the paper (docs/metrics.md section 6) are reproduced** with these "
         "parameters" + (": not " + ", ".join(f"`{c.id}`" for c in claims if not c.holds) if n_ok < len(claims) else "")
         + ". The verdicts follow from the criteria in section 3 applied to this run's numbers (`runs.csv`).",
         "",
@@ -470,8 +470,8 @@ def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivit
         "## 2. Table 2: errors of the three methods (E34-E36)",
         "",
         "e_beta = mean |beta| and e_r = mean |r* - r| over the metric window (the 5 s after a step, the 6 s of "
-        "a sine), r* = vx delta / l. The paper's Table 2 lists the 0.1 rad step and the 0.1 sine; PAPER.md "
-        "gives no numbers for it, so the comparison is by the ratios of claims table2-beta and table2-yaw. "
+        "a sine), r* = vx delta / l. The paper's Table 2 lists the 0.1 rad step and the 0.1 sine; the "
+        "comparison is by the ratios of claims table2-beta and table2-yaw. "
         "A lost run (stable = no) is averaged over the part it lived; t_loss is measured from t = 0 "
         "(the steer starts at 1 s). The same table is in `table2.csv`, all metrics in `runs.csv`.",
         "",
@@ -502,9 +502,8 @@ def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivit
         lines.append("")
     lines += physics_section(vehicle, runs, claims, sensitivity)
     lines += ["## 6. Figures", "",
-              "The analogues of the paper's Figures 6-19: for each test, the signals the paper plots (PAPER.md "
-              "section 6), the three methods overlaid. PAPER.md does not give the paper's figure-by-figure "
-              "numbering, so the files are named by test and signal.", "",
+              "The analogues of the paper's Figures 6-19: for each test, the signals the paper plots (docs/metrics.md "
+              "section 6), the three methods overlaid; the files are named by test and signal.", "",
               "| file | shows |", "|---|---|"]
     for f in figures:
         lines.append(f"| `figures/{f.file}` | {_cell(f.caption)} |")

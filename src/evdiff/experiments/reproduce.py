@@ -1,4 +1,4 @@
-"""``evdiff reproduce``: the paper's experiments (PAPER.md section 6) from end to end. It
+"""``evdiff reproduce``: the paper's experiments (docs/metrics.md section 6) from end to end. It
 only orchestrates: the tests and methods are :mod:`~evdiff.experiments.paper`, the runs
 and their features :mod:`~evdiff.experiments.runs`, the verdicts
 :mod:`~evdiff.experiments.claims`, then :mod:`~evdiff.experiments.sensitivity`,
@@ -9,7 +9,7 @@ evdiff imports this module but the command line.
 
 - ``table2.csv`` / ``table2.md``: scenario, controller, e_beta, e_r, stable, t_loss;
 - ``runs.csv``: every metric and feature of every run (what the claims are decided from);
-- ``claims.json``: each claim of PAPER.md section 6 with its verdict and numbers;
+- ``claims.json``: each claim of docs/metrics.md section 6 with its verdict and numbers;
 - ``sensitivity.csv`` / ``sensitivity_runs.csv``: the claims at each point of the
   sensitivity grid, and the runs they come from (:mod:`evdiff.experiments.sensitivity`);
 - ``figures/*.png``: the analogues of the paper's Figures 6-19;

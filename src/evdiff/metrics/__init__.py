@@ -1,4 +1,4 @@
-"""Error metrics of a run (PAPER.md E34-E36) and stability numbers."""
+"""Error metrics of a run (docs/metrics.md E34-E36) and stability numbers."""
 
 from evdiff.metrics.metrics import METRICS, Metric, compute_metrics
 

@@ -97,7 +97,7 @@ DRIVER = Layout("driver command", [
 D_STEER, D_VX_TARGET = DRIVER["steer_rad"], DRIVER["vx_target_mps"]
 N_DRIVER = DRIVER.size
 
-# --- what the controller sees (PAPER.md section 5: the true states, no estimation error) ----------
+# --- what the controller sees (docs/model.md section 5: the true states, no estimation error) ----------
 MEASUREMENT = Layout("measurement", [
     Row("t_s", "s", "time of the sample"),
     Row("vx_mps", "m/s", "longitudinal velocity"),

@@ -1,5 +1,5 @@
-"""The linearised roll model used for controller design (PAPER.md E11-E18, E21, E24,
-E31-E33; derivation and numeric checks in ROLL_MODEL.md).
+"""The linearised roll model used for controller design (docs/linear-model.md E11-E18, E21,
+E24, E31-E33; derivation and numeric checks in its sections 2-6).
 
 Constant forward speed ``vx``, small angles, one linear tyre per wheel with camber thrust
 and roll steer (E12, E13)::
@@ -8,7 +8,7 @@ and roll steer (E12, E13)::
     alpha_i = beta + x_i r / vx - s_i delta - Cdelta_i phi        (s_i = 1 front, 0 rear)
 
 The force system is linear in (r, p, beta, phi, delta); its coefficients C_X, D_X, E_X
-(lateral force, yaw moment, roll moment per unit of X, ROLL_MODEL.md section 3) define
+(lateral force, yaw moment, roll moment per unit of X, docs/linear-model.md section 3) define
 the equations of motion E14, E15; their steady state E16 gives the Z coefficients of E18
 and E32, from which follow the side-slip gain E17, the yaw-rate gain E31 and the
 zero-side-slip torque difference dT* of E24.
@@ -42,7 +42,7 @@ STATE_NAMES = ("side_slip_rad", "yaw_rate_radps", "roll_rad", "roll_rate_radps")
 INPUT_NAMES = ("steer_rad", "force_difference_N")
 OUTPUT_NAMES = ("side_slip_rad", "yaw_rate_radps", "roll_rad", "lateral_acceleration_mps2")
 
-#: Coefficient names, in the order of ROLL_MODEL.md section 3 (row C, D, E; column r, p,
+#: Coefficient names, in the order of docs/linear-model.md section 3 (row C, D, E; column r, p,
 #: beta, phi, delta).
 COEFFICIENT_NAMES = tuple(f"{row}_{col}" for row in "CDE" for col in ("r", "p", "beta", "phi", "delta"))
 
@@ -57,7 +57,7 @@ class LinearModel:
     All tyre values are **per tyre** and positive in the sense of E12/E13 (a symmetric car:
     the two tyres of an axle are equal). Build it with :meth:`from_vehicle` (values from a
     :class:`~evdiff.parameters.vehicle.Vehicle` and its Magic Formula tyre) or
-    :meth:`from_parameters` (plain numbers, e.g. ROLL_MODEL.md section 6).
+    :meth:`from_parameters` (plain numbers, e.g. docs/linear-model.md section 6).
 
     Parameters
     ----------
@@ -147,7 +147,7 @@ class LinearModel:
         gravity_roll_stiffness_Nm_per_rad: float = 0.0,
     ) -> "LinearModel":
         """A model from plain numbers (SI, per-tyre tyre values; see the class docstring).
-        Camber thrust, roll steer and the gravity term default to 0 (ROLL_MODEL.md case A)."""
+        Camber thrust, roll steer and the gravity term default to 0 (docs/linear-model.md section 6, case A)."""
         return cls(
             mass_kg=float(mass_kg), yaw_inertia_kgm2=float(yaw_inertia_kgm2),
             roll_inertia_kgm2=float(roll_inertia_kgm2), lf_m=float(lf_m), lr_m=float(lr_m),
@@ -203,7 +203,7 @@ class LinearModel:
             and roll steer are set to 0 whatever ``camber_thrust``/``roll_steer`` say, so
             C_phi = D_phi = 0 and E_phi = -k (+ the gravity term if enabled). The roll
             equation is kept but driven one way (tyre forces -> roll), so beta and r are
-            exactly those of the single-track (bicycle) model (ROLL_MODEL.md section 4);
+            exactly those of the single-track (bicycle) model (docs/linear-model.md section 4);
             phi remains the roll the lateral forces produce.
         tyre
             A tyre model with the :class:`~evdiff.tyre.MagicFormula` API
@@ -272,7 +272,7 @@ class LinearModel:
 
     @cached_property
     def coefficients(self) -> dict[str, float]:
-        """C_X, D_X, E_X for X in (r, p, beta, phi, delta): ROLL_MODEL.md section 3,
+        """C_X, D_X, E_X for X in (r, p, beta, phi, delta): docs/linear-model.md section 3,
         general per-wheel sums over wheels FL, FR, RR, RL (zeta_i = 0, so C_p = D_p = 0)."""
         vx = self.speed_mps
         x = (self.lf_m, self.lf_m, -self.lr_m, -self.lr_m)
@@ -306,7 +306,7 @@ class LinearModel:
 
     @cached_property
     def Z(self) -> tuple[float, float, float, float, float, float, float]:
-        """(Z0, ..., Z6): Z0-Z2 of E18, Z3-Z4 of E32, Z5-Z6 of ROLL_MODEL.md section 4."""
+        """(Z0, ..., Z6): Z0-Z2 of E18, Z3-Z4 of E32, Z5-Z6 of docs/linear-model.md section 4."""
         k = self.coefficients
         Cr, Cb, Cphi, Cd = k["C_r"], k["C_beta"], k["C_phi"], k["C_delta"]
         Dr, Db, Dphi, Dd = k["D_r"], k["D_beta"], k["D_phi"], k["D_delta"]
@@ -320,7 +320,7 @@ class LinearModel:
         # E32
         z3 = Eb * (Dd * Cphi - Dphi * Cd) + Ephi * (Db * Cd - Dd * Cb) + Ed * (Dphi * Cb - Db * Cphi)
         z4 = half_dr * (Eb * Cphi - Ephi * Cb)
-        # ROLL_MODEL.md section 4 (roll, not in the paper)
+        # docs/linear-model.md section 4 (roll, not in the paper)
         z5 = Cd * (Dr * Eb - Db * Er) - Dd * ((Cr - mv) * Eb - Cb * Er) + Ed * ((Cr - mv) * Db - Cb * Dr)
         z6 = half_dr * (Er * Cb - Eb * Cr + mv * Eb)
         return (z0, z1, z2, z3, z4, z5, z6)
@@ -348,12 +348,12 @@ class LinearModel:
 
     @property
     def roll_per_delta(self) -> float:
-        """Steady roll per rad of steer, Z5/Z0 (ROLL_MODEL.md section 4)."""
+        """Steady roll per rad of steer, Z5/Z0 (docs/linear-model.md section 4)."""
         return self.Z[5] / self.Z[0]
 
     @property
     def roll_per_dFx(self) -> float:
-        """Steady roll per N of force difference (rad/N), Z6/Z0 (ROLL_MODEL.md section 4)."""
+        """Steady roll per N of force difference (rad/N), Z6/Z0 (docs/linear-model.md section 4)."""
         return self.Z[6] / self.Z[0]
 
     @property
@@ -384,7 +384,7 @@ class LinearModel:
     def steady_state(self, delta: float, dFx: float = 0.0) -> dict[str, float]:
         """Steady (beta, yaw_rate, roll) for constant steer ``delta`` (rad) and force
         difference ``dFx`` (N, right - left), solving the 3x3 system E16 with numpy
-        (ROLL_MODEL.md section 4; the Z formulas give the same to rounding)."""
+        (docs/linear-model.md section 4; the Z formulas give the same to rounding)."""
         k = self.coefficients
         mv = self.mass_kg * self.speed_mps
         a = np.array([
@@ -402,7 +402,7 @@ class LinearModel:
 
     # ------------------------------------------------------------------ dynamics
     def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(A, B, C, D) of ROLL_MODEL.md section 5 (E14, E15 with p = dphi/dt).
+        """(A, B, C, D) of docs/linear-model.md section 5 (E14, E15 with p = dphi/dt).
 
         x = [beta, r, phi, p], u = [delta, dFx], y = [beta, r, phi, ay] with
         ay = (C_beta beta + C_r r + C_phi phi + C_p p + C_delta delta) / m (m/s^2).

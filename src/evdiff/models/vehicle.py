@@ -1,4 +1,4 @@
-"""The nonlinear vehicle model (PAPER.md E2-E10, E19): the right-hand side the simulator
+"""The nonlinear vehicle model (docs/model.md E2-E10, E19): the right-hand side the simulator
 integrates, written once as scalar code and compiled with numba.
 
 Body frame at the mass centre, ISO 8855 (x forward, y left, z up). Wheels 1 FL, 2 FR,
@@ -108,7 +108,7 @@ def limit_torque(vp, t_cmd, omega):
 def front_steer(vp, delta):
     """Left and right front steer angles with their cosines and sines,
     ``(d1, c1, s1, d2, c2, s2)``. Ackermann geometry keeps the paper's single delta as the
-    cot-average: cot(delta) = (cot d1 + cot d2)/2 (PAPER.md section 2)."""
+    cot-average: cot(delta) = (cot d1 + cot d2)/2 (docs/model.md section 2)."""
     if vp[V_ACK] == 0.0:
         c, s = math.cos(delta), math.sin(delta)
         return delta, c, s, delta, c, s
@@ -178,7 +178,7 @@ def outputs(x, u, vp, tp, aux):
     mz = 0.0
     mx = 0.0
     for i in range(4):
-        # wheel positions (PAPER.md section 2)
+        # wheel positions (docs/model.md section 2)
         if i < 2:
             xi = lf
             yi = 0.5 * df if i == 0 else -0.5 * df
@@ -291,7 +291,7 @@ def vehicle_rhs(x, u, vp, tp, dx, aux):
 
 @njit
 def measure(x, u, aux, drv, t, meas):
-    """What the controllers see at a sample: the true states (PAPER.md section 5: no
+    """What the controllers see at a sample: the true states (docs/model.md section 5: no
     estimation error), the accelerations of :func:`outputs` at that very state, and the
     driver's steer and target speed."""
     meas[M_T] = t
@@ -337,7 +337,7 @@ def loss_cause(x, aux, lim, vx_target):
 
 @njit
 def spin_mode_rate(x, vp, tp, aux):
-    """Largest rate (1/s) of the wheel-spin modes, Kx R^2 / (J vx) (TYRE.md section 10),
+    """Largest rate (1/s) of the wheel-spin modes, Kx R^2 / (J vx) (docs/tyre.md section 10),
     at the loads in ``aux``: the integrator sub-steps so that rate * h stays bounded."""
     rw = vp[V_RW]
     vx = max(abs(x[S_VX]), VX_FLOOR)

@@ -34,7 +34,7 @@ class _Section(BaseModel):
 
 
 class Chassis(_Section):
-    """Rigid body: mass, geometry and inertia (PAPER.md Table 1 plus chosen values)."""
+    """Rigid body: mass, geometry and inertia (docs/model.md Table 1 plus chosen values)."""
 
     mass_kg: float = Field(gt=0, description="total vehicle mass m")
     lf_m: float = Field(description="CG to front axle")

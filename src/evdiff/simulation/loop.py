@@ -26,7 +26,7 @@ yaw rate (tests/simulation/test_simulation.py keeps the halving check); RK4 at 1
 2e-8 rad. Heun at 1 ms costs half of RK4 and is the default.
 
 Validity. The wheel-spin modes are the stiff part of the model: their rate is
-lambda = Kx R^2 / (J vx) (TYRE.md section 10), ~700 1/s for the fsae-ev front wheels at
+lambda = Kx R^2 / (J vx) (docs/tyre.md section 10), ~700 1/s for the fsae-ev front wheels at
 15 m/s. Before every control period the loop asks the plant for lambda at the present loads
 and speed and raises ``n`` until lambda * h <= 1.0 (Heun, stable to 2.0 on the real axis)
 or 1.5 (RK4, stable to 2.78), so the mode is always integrated stably and damped; it

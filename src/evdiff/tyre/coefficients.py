@@ -3,7 +3,7 @@
 The kernels in :mod:`evdiff.tyre.mf61` take every coefficient from one flat float64 array
 ``p``: no dicts or objects cross into compiled code. :data:`NAMES` fixes the order,
 ``I_<NAME>`` gives the position of each name (``p[I_PKY1]``), :data:`DEFAULTS` holds the
-values MF-Tyre assumes when a ``.tir`` file leaves a coefficient out (TYRE.md section 9:
+values MF-Tyre assumes when a ``.tir`` file leaves a coefficient out (docs/tyre.md section 9:
 every scaling factor 1, ``PKY4 = 2``, everything else 0) and :func:`pack` builds the array.
 
 Only what the force/moment equations read is here; the reader keeps every other key of the
@@ -18,11 +18,11 @@ from collections.abc import Mapping
 import numpy as np
 
 NAMES: tuple[str, ...] = (
-    # Scaling factors (TYRE.md section 1). LMUV (slip-speed friction decay, 4.E7) is neutral
+    # Scaling factors (docs/tyre.md section 1). LMUV (slip-speed friction decay, 4.E7) is neutral
     # at 0; every other L-factor is neutral at 1.
     "LFZO", "LCX", "LMUX", "LEX", "LKX", "LHX", "LVX", "LCY", "LMUY", "LEY", "LKY", "LHY",
     "LVY", "LTR", "LRES", "LXAL", "LYKA", "LVYKA", "LS", "LKYC", "LKZC", "LMUV",
-    # Model, dimension, operating-condition and vertical data (TYRE.md sections 1, 6, 9).
+    # Model, dimension, operating-condition and vertical data (docs/tyre.md sections 1, 6, 9).
     "FNOMIN", "UNLOADED_RADIUS", "NOMPRES", "INFLPRES", "LONGVL", "VXLOW",
     "VERTICAL_STIFFNESS", "PFZ1", "BREFF", "DREFF", "FREFF", "Q_RE0", "Q_V1",
     # Longitudinal force, pure (4.E9-4.E18) and combined (4.E50-4.E57).
@@ -34,7 +34,7 @@ NAMES: tuple[str, ...] = (
     "PKY3", "PKY4", "PKY5", "PKY6", "PKY7", "PHY1", "PHY2", "PVY1", "PVY2", "PVY3", "PVY4",
     "PPY1", "PPY2", "PPY3", "PPY4", "PPY5", "RBY1", "RBY2", "RBY3", "RBY4", "RCY1", "REY1",
     "REY2", "RHY1", "RHY2", "RVY1", "RVY2", "RVY3", "RVY4", "RVY5", "RVY6",
-    # Aligning moment (4.E31-4.E49, 4.E71-4.E78 with the TNO corrections of TYRE.md section 5).
+    # Aligning moment (4.E31-4.E49, 4.E71-4.E78 with the TNO corrections of docs/tyre.md section 5).
     "QBZ1", "QBZ2", "QBZ3", "QBZ4", "QBZ5", "QBZ9", "QBZ10", "QCZ1", "QDZ1", "QDZ2", "QDZ3",
     "QDZ4", "QDZ6", "QDZ7", "QDZ8", "QDZ9", "QDZ10", "QDZ11", "QEZ1", "QEZ2", "QEZ3",
     "QEZ4", "QEZ5", "QHZ1", "QHZ2", "QHZ3", "QHZ4", "PPZ1", "PPZ2", "SSZ1", "SSZ2", "SSZ3",
@@ -192,7 +192,7 @@ DEFAULTS: dict[str, float] = {name: 0.0 for name in NAMES if name not in REQUIRE
 DEFAULTS.update({name: 1.0 for name in SCALING_FACTORS if name != "LMUV"})
 DEFAULTS.update(
     {
-        "PKY4": 2.0,  # sin(2 atan(.)) load dependency of MF 5.2 (TYRE.md section 3)
+        "PKY4": 2.0,  # sin(2 atan(.)) load dependency of MF 5.2 (docs/tyre.md section 3)
         "LONGVL": 16.7,  # MF-Tyre's reference speed V0 when a file omits it
         "VXLOW": 1.0,  # MF-Tyre's default low-speed threshold, m/s
         # Radius data only enter the effective rolling radius; Q_RE0 = 0 would make the

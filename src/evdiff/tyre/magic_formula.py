@@ -38,7 +38,7 @@ __all__ = ["MagicFormula", "SCALING_FACTORS", "DIVISOR_FACTORS"]
 _NAME_SET = frozenset(NAMES)
 
 SCALING_FACTORS: tuple[str, ...] = NAMES[: NAMES.index("FNOMIN")]
-"""The MF 6.1 scaling factors the evaluator reads (TYRE.md section 1): the L-names that
+"""The MF 6.1 scaling factors the evaluator reads (docs/tyre.md section 1): the L-names that
 head :data:`~evdiff.tyre.coefficients.NAMES` (``LONGVL``, a speed, is not one)."""
 
 DIVISOR_FACTORS = ("LFZO", "LMUX", "LMUY")
@@ -102,7 +102,7 @@ def _shape_out(value: np.ndarray, shape, scalar):
 
 
 class MagicFormula:
-    """A Magic Formula 6.1/6.2 tyre (TYRE.md sections 1-6).
+    """A Magic Formula 6.1/6.2 tyre (docs/tyre.md sections 1-6).
 
     Build one with :meth:`from_tir`. All inputs are SI, ISO-W axes, angles in radians.
 
@@ -292,7 +292,7 @@ class MagicFormula:
         return _shape_out(mux, shape, scalar), _shape_out(muy, shape, scalar)
 
     def effective_radius(self, fz, omega=0.0):
-        """Effective rolling radius Re, m (TYRE.md section 6)."""
+        """Effective rolling radius Re, m (docs/tyre.md section 6)."""
         shape, scalar, (fz_, w_) = _flat(fz, omega)
         out = np.empty(fz_.size)
         _loop_effective_radius(self._params, fz_, w_, out)

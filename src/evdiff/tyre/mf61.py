@@ -5,7 +5,7 @@ Everything here is plain scalar code over :mod:`math`, compiled by :func:`evdiff
 coefficients come in one packed float64 array ``p`` (:func:`evdiff.tyre.coefficients.pack`);
 ``p[I_NAME]`` with the module-level ``I_`` constants compiles to a load at a fixed offset.
 
-Equations are those of ``TYRE.md`` (Pacejka 2012 eqs. 4.E.., Besselink et al. 2010 eqs.
+Equations are those of ``docs/tyre.md`` (Pacejka 2012 eqs. 4.E.., Besselink et al. 2010 eqs.
 A..); each line carries its number. Conventions:
 
 * ISO-W axes, SI units: forces in N, moments in N m, angles in rad, pressure in Pa.
@@ -14,7 +14,7 @@ A..); each line carries its number. Conventions:
 * Every small epsilon (1e-6, as MFeval) is added with the sign of the quantity it protects,
   sign(0) taken as +1, only to keep 0/0 finite.
 * Curvature factors E are clipped to <= 1.
-* ``side = -1`` mirrors a tyre measured on the other side of the car (TYRE.md section 10):
+* ``side = -1`` mirrors a tyre measured on the other side of the car (docs/tyre.md section 10):
   the equations are evaluated at ``(-alpha, -gamma)`` and Fy, Mz are negated; Fx is not.
 * ``fz <= 0`` gives zero force (the tyre is off the ground).
 
@@ -23,12 +23,13 @@ SVx, SHy, SVy, SVyk) and the aligning-moment terms t and Mzr are multiplied by
 ``0.5 (1 - cos(pi |vx| / VXLOW))``, which goes smoothly from 1 at VXLOW to 0 at standstill,
 so a free-rolling wheel at rest makes no force. Unlike MFeval's steady-state mode the
 kernels do *not* scale kappa and alpha themselves: the caller owns the slip definition
-(the vehicle model uses transient slip, TYRE.md section 7). With MFeval's reduction
+(the vehicle model uses kinematic slip with its denominator floored at 0.5 m/s, see
+docs/tyre.md section 7). With MFeval's reduction
 applied to the inputs by the caller, the MFeval low-speed reference row is reproduced.
 
-Reverse driving: MFeval flips the sign of Fx0 for ``vx < 0``. With TYRE.md's slip
-definition ``kappa = (Re Omega - Vcx)/|Vcx|`` the sign of Fx already follows kappa in
-reverse, so the kernels do not flip (a flip would push a car at rest, vx = -1e-6 and
+Reverse driving: MFeval flips the sign of Fx0 for ``vx < 0``. With the slip definition of
+docs/tyre.md section 10, ``kappa = (Re Omega - Vcx)/|Vcx|``, the sign of Fx already follows
+kappa in reverse, so the kernels do not flip (a flip would push a car at rest, vx = -1e-6 and
 driven wheels, backwards). The pneumatic trail keeps its ``cos alpha'`` = Vcx/Vc factor and
 the residual torque its ``sgn(Vcx)``, as in MFeval.
 """
@@ -201,7 +202,7 @@ _TWO_OVER_PI = 2.0 / math.pi
 
 @njit(inline="always")
 def _sgn_eps(x):
-    """Sign for epsilon guards: +1 for x >= 0 (sign(0) = +1, TYRE.md section 1)."""
+    """Sign for epsilon guards: +1 for x >= 0 (sign(0) = +1, docs/tyre.md section 1)."""
     return 1.0 if x >= 0.0 else -1.0
 
 
@@ -228,7 +229,7 @@ def _curved(bx, e):
 
 @njit(inline="always")
 def _low_speed_factor(p, vx):
-    """``0.5 (1 - cos(pi |vx| / VXLOW))`` below VXLOW, else 1 (TYRE.md section 7)."""
+    """``0.5 (1 - cos(pi |vx| / VXLOW))`` below VXLOW, else 1 (docs/tyre.md section 7)."""
     vxlow = p[I_VXLOW]
     avx = abs(vx)
     if avx < vxlow:  # implies vxlow > 0
@@ -510,9 +511,9 @@ def mf_fx_fy(p, fz, kappa, alpha, gamma, vx, pressure, side):
 
 @njit
 def mf_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side):
-    """Combined-slip Fx, Fy and aligning moment Mz (TYRE.md sections 2-5).
+    """Combined-slip Fx, Fy and aligning moment Mz (docs/tyre.md sections 2-5).
 
-    Same arguments as :func:`mf_fx_fy`. Mz follows the TNO-matching form of TYRE.md
+    Same arguments as :func:`mf_fx_fy`. Mz follows the TNO-matching form of docs/tyre.md
     section 5: Bt from paper A58, Dt from A60, equivalent slip angles in the atan/tan form
     (A54/A55), s with FNOMIN (A56), Fy' = Gyk Fy0(gamma = 0), t multiplied by LFZO.
 
@@ -657,7 +658,7 @@ def mf_peak_friction(p, fz, gamma, pressure, vx):
 
 @njit
 def mf_effective_radius(p, fz, omega):
-    """Effective rolling radius Re, m (TYRE.md section 6, MF 6.1/6.2).
+    """Effective rolling radius Re, m (docs/tyre.md section 6, MF 6.1/6.2).
 
     ``Re = R_omega - (FNOMIN/Cz) (DREFF atan(BREFF Fz/FNOMIN) + FREFF Fz/FNOMIN)`` with
     ``R_omega = R0 (Q_RE0 + Q_V1 (omega R0/V0)^2)`` and ``Cz = VERTICAL_STIFFNESS

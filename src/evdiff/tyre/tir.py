@@ -1,4 +1,4 @@
-"""Reader for ``.tir`` tyre property files (TYDEX/ADAMS format, TYRE.md section 9).
+"""Reader for ``.tir`` tyre property files (TYDEX/ADAMS format, docs/tyre.md section 9).
 
 What the reader accepts
 -----------------------
@@ -52,7 +52,7 @@ from evdiff.tyre.coefficients import DEFAULTS, NAMES
 __all__ = ["TirFile", "read_tir", "SUPPORTED_FITTYP"]
 
 #: FITTYP values whose force and moment equations are implemented (MF 6.1 and 6.2 share
-#: them, TYRE.md section 8).
+#: them, docs/tyre.md section 8).
 SUPPORTED_FITTYP = (61, 62)
 
 # Old spellings of current key names.

@@ -1,4 +1,4 @@
-# The paper's sine steer: delta = 0.1 sin(pi t / 3) rad at 15 m/s (PAPER.md section 6).
+# The paper's sine steer: delta = 0.1 sin(pi t / 3) rad at 15 m/s (docs/metrics.md section 6).
 name: sine 0.1 rad
 kind: sine
 amplitude_rad: 0.1

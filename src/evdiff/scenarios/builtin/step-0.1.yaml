@@ -1,4 +1,4 @@
-# The paper's step steer: delta = 0.1 rad at 15 m/s after straight running (PAPER.md section 6).
+# The paper's step steer: delta = 0.1 rad at 15 m/s after straight running (docs/metrics.md section 6).
 name: step 0.1 rad
 kind: step
 amplitude_rad: 0.1
