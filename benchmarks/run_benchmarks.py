@@ -92,12 +92,13 @@ def paper_sine():
 
 # -- 1. evdiff single run -----------------------------------------------------------------
 def bench_single(repeats: int) -> dict:
-    from evdiff.controllers.controller import BUILTIN, make_controller
+    from evdiff.controllers import make_controller, names
     from evdiff.parameters.vehicle import load_vehicle
     from evdiff.simulation import Simulation
 
     vehicle = load_vehicle("fsae-ev")
     scen = paper_sine()
+    BUILTIN = names()
     for name in BUILTIN:
         Simulation(vehicle, name, scen).solve()  # load/compile
     # round robin over the controllers, so a burst of load on this shared machine hits all alike
@@ -129,22 +130,22 @@ def bench_rhs(vehicle, sol, repeats: int = 7) -> dict:
     import numpy as np
 
     from evdiff._jit import njit
+    from evdiff.models import layout as L
     from evdiff.models import vehicle as V
-    from evdiff.simulation import kernels as SK
 
     @njit(cache=False)
     def evaluate_all(xs, us, vp, tp, dx, aux):
         acc = 0.0
         for k in range(xs.shape[0]):
             V.vehicle_rhs(xs[k], us[k], vp, tp, dx, aux)
-            acc += dx[V.S_R]
+            acc += dx[L.S_R]
         return acc
 
     tyre = vehicle.magic_formula()
     vp, tp = V.pack_vehicle(vehicle, tyre), tyre.params
-    xs = np.ascontiguousarray(sol.log[:, SK.L_STATE:SK.L_STATE + V.N_STATE])
-    us = np.ascontiguousarray(sol.log[:, SK.L_INPUT:SK.L_INPUT + V.N_INPUT])
-    dx, aux = np.zeros(V.N_STATE), np.zeros(V.N_AUX)
+    xs = np.ascontiguousarray(sol.log[:, L.L_STATE:L.L_STATE + L.N_STATE])
+    us = np.ascontiguousarray(sol.log[:, L.L_INPUT:L.L_INPUT + L.N_INPUT])
+    dx, aux = np.zeros(L.N_STATE), np.zeros(L.N_AUX)
     evaluate_all(xs, us, vp, tp, dx, aux)
     best, _, _ = timed(lambda: evaluate_all(xs, us, vp, tp, dx, aux), repeats)
     return {"per_eval_s": best / len(xs), "evals": len(xs)}
@@ -202,7 +203,7 @@ class PythonEqualTorquePI:
         err = m.vx_target_mps - m.vx_mps
         self.integral += err * self.ts
         torque = self.trim + self.kp * err + self.ki * self.integral
-        return torque, torque
+        return {"torque_rr_Nm": torque, "torque_rl_Nm": torque}
 
 
 def bench_python_controller(repeats: int) -> dict:
@@ -214,7 +215,7 @@ def bench_python_controller(repeats: int) -> dict:
     Simulation(vehicle, PythonEqualTorquePI(), scen).solve()
     best, med, sol = timed(lambda: Simulation(vehicle, PythonEqualTorquePI(), scen).solve(), repeats)
     # the built-in equal-torque controller through the same Python loop, for comparison
-    from evdiff.controllers.controller import make_controller
+    from evdiff.controllers import make_controller
 
     bbest, _, _ = timed(lambda: Simulation(vehicle, make_controller("equal-torque"), scen, compiled=False).solve(),
                         max(1, repeats // 2))

@@ -77,3 +77,43 @@ def test_kernels_without_reference_counting_read_and_write_their_callers_arrays(
     m = np.ones((3, 2))
     scale_rows(m, np.array([1.0, 2.0, 3.0]))
     assert m.tolist() == [[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]]
+
+
+# -- the closed loop, a closure over its kernels, is cached across processes ---------------
+_LOOP_CACHE = r"""
+import json
+from evdiff.controllers.side_slip_pid import step as pid
+from evdiff.models.vehicle import ROLL_MODEL
+from evdiff.scenarios.kernels import drive
+from evdiff.simulation import loop, simulate
+simulate("fsae-ev", "side-slip-pid", "step-0.1")
+s = loop.closed_loop(ROLL_MODEL, drive, pid).stats
+print(json.dumps([sum(s.cache_hits.values()), sum(s.cache_misses.values())]))
+"""
+
+
+@jit_disabled
+def test_a_new_process_loads_the_compiled_loop_from_the_cache():
+    import json
+    import subprocess
+    import sys
+
+    runs = [subprocess.run([sys.executable, "-c", _LOOP_CACHE], capture_output=True, text=True, timeout=600)
+            for _ in range(2)]
+    assert all(r.returncode == 0 for r in runs), runs[-1].stderr[-2000:]
+    hits, misses = json.loads(runs[-1].stdout.strip().splitlines()[-1])
+    assert hits == 1 and misses == 0  # the second process compiled nothing
+
+
+def test_a_closure_is_keyed_by_what_it_closes_over(tmp_path):
+    """Two loops over different kernels get different keys; editing a kernel's file too."""
+    from evdiff.controllers.ackermann import step as ack
+    from evdiff.controllers.side_slip_pid import step as pid
+
+    assert _jit._identity(ack) != _jit._identity(pid)
+    mod = tmp_path / "k.py"
+    mod.write_text("def f(x):\n    return x\n")
+    before = _jit._file_digest(str(mod))
+    mod.write_text("def f(x):\n    return 2 * x\n")
+    _jit._file_digest.cache_clear()
+    assert _jit._file_digest(str(mod)) != before

@@ -16,6 +16,7 @@ that no evdiff has started from for 30 days are removed.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
@@ -101,13 +102,26 @@ _HAS_NRT_OPTION = hasattr(numba.core.options.DefaultOptions, "_nrt")
 # per-process id, so a closure would compile again in every process (numba issue #6264).
 # evdiff keys a closure's cache entry on what its cells *are* instead: the module and
 # qualified name of each kernel (recursively for kernels that are closures themselves) and
-# the value of anything else. The cache folder is already keyed by the sources (above), so
-# a name stands for one compiled function.
+# the value of anything else, and the hash of each kernel's source file, so that editing a
+# user's kernel in its file compiles it again (as numba itself does, a kernel that calls one
+# in another file of the user's does not notice that file's edits; evdiff's own files are in
+# the cache folder's fingerprint above).
 def _identity(obj):
     if isinstance(obj, Dispatcher):
         f = obj.py_func
-        return ("kernel", f.__module__, f.__qualname__, tuple(_identity(c.cell_contents) for c in f.__closure__ or ()))
+        return ("kernel", f.__module__, f.__qualname__, _file_digest(f.__code__.co_filename),
+                tuple(_identity(c.cell_contents) for c in f.__closure__ or ()))
     return ("value", type(obj).__qualname__, repr(obj))
+
+
+@functools.lru_cache(maxsize=None)
+def _file_digest(filename: str) -> str:
+    """Hash of a kernel's source file: a user's controller edited in its file is a new key
+    (evdiff's own files are in the folder's fingerprint already)."""
+    try:
+        return hashlib.sha1(Path(filename).read_bytes()).hexdigest()[:16]
+    except OSError:
+        return ""
 
 
 class _ClosureCache(FunctionCache):

@@ -54,7 +54,7 @@ def test_non_finite_user_torque_is_refused_with_the_time(fsae):
         def step(self, m):
             return {"torque_rl_Nm": float("nan") if m.t_s > 0.1 else 0.0, "torque_rr_Nm": 0.0}
 
-    with pytest.raises(ValueError, match=r"non-finite torque at t = 0.10.* torque_rl_Nm"):
+    with pytest.raises(ValueError, match=r"non-finite torque at t = 0.10.*torque_rl_Nm"):
         Simulation(fsae, Bad(), step(0.0, duration_s=1.0)).solve()
 
 

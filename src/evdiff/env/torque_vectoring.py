@@ -120,10 +120,7 @@ class TorqueVectoringEnv(gym.Env):
         ws.cmd[:] = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0) * self._cap
         cost, n, running = 0.0, 0, True
         for _ in range(self.n_plant):
-            if not self._stepper.finish():
-                running = False
-                break
-            running = self._stepper.begin()
+            running = self._stepper.advance()
             if not running:
                 break
             m = ws.meas

@@ -182,9 +182,10 @@ N_LIM = LIMITS.size
 
 # --- how a run ended --------------------------------------------------------------------------------
 CAUSE_NAMES = ("stable", "side slip beyond limit", "spin", "speed collapse", "wheel lock",
-               "wheel flare", "non-finite state", "integrator refused: too stiff")
+               "wheel flare", "non-finite state", "integrator refused: too stiff",
+               "non-finite motor command")
 (STABLE, CAUSE_SIDE_SLIP, CAUSE_SPIN, CAUSE_SPEED, CAUSE_LOCK, CAUSE_FLARE, CAUSE_NONFINITE,
- CAUSE_STIFF) = range(len(CAUSE_NAMES))
+ CAUSE_STIFF, CAUSE_COMMAND) = range(len(CAUSE_NAMES))
 
 # --- the loop's bookkeeping -------------------------------------------------------------------------
 STATUS = Layout("run status", [

@@ -45,7 +45,7 @@ import numpy as np
 from evdiff._jit import njit
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import (
-    CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, D_STEER, D_VX_TARGET, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
+    CAUSE_COMMAND, CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, D_STEER, D_VX_TARGET, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
     LOG, MEASUREMENT, N_AUX, N_INPUT, STABLE, STATE, STATUS, ST_CAUSE, ST_ROWS, ST_STEPS, ST_T_LOSS, AUX,
 )
 
@@ -89,7 +89,7 @@ def substeps(rate, ts, h_max, order):
 
 @functools.cache
 def stepper(plant, driver):
-    """The compiled ``(begin, finish)`` of one sample for ``plant`` (a
+    """The compiled ``(begin, finish, advance)`` of one sample for ``plant`` (a
     :class:`~evdiff.models.plant.Plant`) and ``driver`` (``driver(dp, x, t, drv)``)."""
     outputs, derivatives = plant.outputs, plant.derivatives
     apply_steer, apply_command, measure = plant.apply_steer, plant.apply_command, plant.measure
@@ -150,9 +150,15 @@ def stepper(plant, driver):
     @njit
     def finish(k, x, u, aux, dx, work, cmd, vp, tp, cfg, log, status):
         """Sample ``k``, after the controller: its command into the input, a log row if
-        due, the control period integrated. Returns False if the integrator refused."""
+        due, the control period integrated. Returns False if the command is not finite or the
+        integrator refused."""
         ts, order = cfg[CF_TS], int(cfg[CF_ORDER])
         t = k * ts
+        for i in range(cmd.shape[0]):
+            if not math.isfinite(cmd[i]):  # a controller's NaN would only show up later, as a lost state
+                status[ST_CAUSE] = CAUSE_COMMAND
+                status[ST_T_LOSS] = t
+                return False
         apply_command(u, vp, cmd)
         derivatives(x, u, vp, tp, aux, dx)  # the first stage: begin's outputs are at this state
         n = substeps(stiffness(x, vp, tp, aux), ts, cfg[CF_HMAX], order)
@@ -172,14 +178,22 @@ def stepper(plant, driver):
         status[ST_STEPS] += n
         return True
 
-    return begin, finish
+    @njit
+    def advance(k, x, u, aux, dx, work, drv, meas, cmd, vp, tp, dp, lim, cfg, log, status):
+        """``finish`` of sample ``k`` and ``begin`` of the next, in one call: what a caller
+        in Python does between two calls of its controller."""
+        if not finish(k, x, u, aux, dx, work, cmd, vp, tp, cfg, log, status):
+            return False
+        return begin(k + 1, x, u, aux, dx, drv, meas, vp, tp, dp, lim, cfg, log, status)
+
+    return begin, finish, advance
 
 
 @functools.cache
 def closed_loop(plant, driver, control):
     """The compiled loop of ``plant``, ``driver`` and a compiled controller step
     ``control(cp, cs, vp, meas, cmd)``: the stepper's two halves around the controller."""
-    begin, finish = stepper(plant, driver)
+    begin, finish, _ = stepper(plant, driver)
 
     @njit
     def run(x, u, aux, dx, work, drv, meas, cmd, vp, tp, dp, cp, cs, lim, cfg, log, status):
@@ -221,31 +235,34 @@ class Stepper:
     """A run driven sample by sample from Python (a Python controller, the Gymnasium
     environment), through the same compiled halves as the compiled loop::
 
-        while stepper.begin():          # measurement of this sample in ws.meas
+        running = stepper.begin()       # the first measurement is in ws.meas
+        while running:
             ws.cmd[:] = ...             # the controller's command
-            if not stepper.finish():
-                break
+            running = stepper.advance() # finish this sample, begin the next
     """
 
     def __init__(self, plant, driver, ws: Workspace, vp, tp, dp, lim, cfg):
-        self._begin, self._finish = stepper(plant, driver)
+        self._begin, _, self._advance = stepper(plant, driver)
         self.ws, self.vp, self.tp, self.dp, self.lim, self.cfg = ws, vp, tp, dp, lim, cfg
         self.k = 0
 
     def begin(self) -> bool:
+        """Begin the first sample; True if the run goes on (the measurement is in ``ws.meas``)."""
         w = self.ws
         return bool(self._begin(self.k, w.x, w.u, w.aux, w.dx, w.drv, w.meas, self.vp, self.tp, self.dp,
                                 self.lim, self.cfg, w.log, w.status))
 
-    def finish(self) -> bool:
+    def advance(self) -> bool:
+        """Finish this sample with the command in ``ws.cmd`` and begin the next; True if the
+        run goes on."""
         w = self.ws
-        ok = bool(self._finish(self.k, w.x, w.u, w.aux, w.dx, w.work, w.cmd, self.vp, self.tp, self.cfg,
-                               w.log, w.status))
         self.k += 1
-        return ok
+        return bool(self._advance(self.k - 1, w.x, w.u, w.aux, w.dx, w.work, w.drv, w.meas, w.cmd, self.vp,
+                                  self.tp, self.dp, self.lim, self.cfg, w.log, w.status))
 
     @property
     def t(self) -> float:
+        """Time of the sample being begun or finished (s)."""
         return self.k * float(self.cfg[CF_TS])
 
 

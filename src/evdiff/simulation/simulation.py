@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +19,7 @@ from evdiff.controllers.base import BuiltinController, Measurement
 from evdiff.controllers.registry import make_controller
 from evdiff.errors import EvdiffInputError
 from evdiff.models import vehicle as V
-from evdiff.models.layout import CAUSE_NAMES, COMMAND, LIMITS, S_T3, STABLE, ST_CAUSE, ST_STEPS, ST_T_LOSS
+from evdiff.models.layout import CAUSE_COMMAND, CAUSE_NAMES, COMMAND, LIMITS, S_T3, STABLE, ST_CAUSE, ST_STEPS, ST_T_LOSS
 from evdiff.parameters.vehicle import Vehicle, load_vehicle
 from evdiff.scenarios.kernels import drive
 from evdiff.scenarios.scenario import Scenario, load_scenario
@@ -61,23 +60,24 @@ class StabilityLimits:
 PLANT = V.ROLL_MODEL
 
 
+_MOTORS = tuple(enumerate(COMMAND.names))
+
+
 def command_vector(torques, controller_name: str, t: float, out: np.ndarray) -> None:
-    """A Python controller's torques by name into the command vector ``out``; anything but
-    a mapping of every motor's finite torque is refused, naming the sample."""
-    if not isinstance(torques, Mapping):
-        raise EvdiffInputError(
-            f"controller {controller_name} returned {torques!r} at t = {t:.3f} s; step() returns the torque of "
-            f"each motor by name: {{{', '.join(repr(n) + ': ...' for n in COMMAND.names)}}} (N m at the wheel)")
-    if len(torques) != COMMAND.size or any(n not in torques for n in COMMAND.names):
-        raise EvdiffInputError(
-            f"controller {controller_name} returned the torques {sorted(torques)} at t = {t:.3f} s; "
-            f"this car's motors are {', '.join(COMMAND.names)}")
-    for i, name in enumerate(COMMAND.names):
-        value = float(torques[name])
-        if not math.isfinite(value):
-            raise EvdiffInputError(f"controller {controller_name} returned a non-finite torque at t = {t:.3f} s: "
-                                   f"{name} = {value}")
-        out[i] = value
+    """A Python controller's torques by name into the command vector ``out``: anything but
+    a mapping of every motor's torque is refused, naming the sample (the loop itself
+    refuses a non-finite torque, at no cost per sample)."""
+    try:
+        for i, name in _MOTORS:
+            out[i] = torques[name]
+        if len(torques) == len(_MOTORS):
+            return
+    except (KeyError, TypeError, IndexError, ValueError):
+        pass
+    wanted = ", ".join(f"'{n}': ..." for _, n in _MOTORS)
+    raise EvdiffInputError(
+        f"controller {controller_name} returned {torques!r} at t = {t:.3f} s; step() returns the torque of each "
+        f"motor by name, {{{wanted}}} (N m at the wheel; this car's motors are {', '.join(COMMAND.names)})")
 
 
 class Simulation:
@@ -182,11 +182,15 @@ class Simulation:
         """The controller called from Python between the compiled halves of each sample."""
         stepper = self.stepper(ws)
         meas = Measurement(ws.meas)
-        step, name = self.controller.step, self.controller_name
-        while stepper.begin():
-            command_vector(step(meas), name, stepper.t, ws.cmd)
-            if not stepper.finish():
-                break
+        step, name, cmd = self.controller.step, self.controller_name, ws.cmd
+        running = stepper.begin()
+        while running:
+            command_vector(step(meas), name, stepper.t, cmd)
+            running = stepper.advance()
+        if int(ws.status[ST_CAUSE]) == CAUSE_COMMAND:
+            bad = {n: float(v) for n, v in zip(COMMAND.names, cmd) if not math.isfinite(v)}
+            raise EvdiffInputError(f"controller {name} returned a non-finite torque at t = "
+                                   f"{ws.status[ST_T_LOSS]:.3f} s: {bad}")
 
     def solution(self, ws: Workspace, wall_time_s: float = 0.0) -> Solution:
         """The :class:`~evdiff.solution.Solution` of a workspace this simulation ran."""
