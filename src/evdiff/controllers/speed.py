@@ -4,7 +4,6 @@ conditional integration against the motor limit."""
 
 from __future__ import annotations
 
-from pydantic import Field
 
 from evdiff._jit import njit
 from evdiff.controllers.base import Section

@@ -80,7 +80,7 @@ class TorqueVectoringEnv(gym.Env):
     def __init__(self, vehicle: Vehicle | str = "fsae-ev", scenario: Scenario | str = "step-0.1", *,
                  policy_frequency_Hz: float = 100.0, yaw_rate_weight: float = 1.0,
                  limits: StabilityLimits | None = None, record: bool = False):
-        self._sim = Simulation(vehicle, "equal-torque", scenario, limits=limits)
+        self._sim = Simulation(vehicle, None, scenario, limits=limits)
         self.vehicle, self.scenario, self.ts = self._sim.vehicle, self._sim.scenario, self._sim.ts
         ratio = 1.0 / (policy_frequency_Hz * self.ts)
         self.n_plant = int(round(ratio))

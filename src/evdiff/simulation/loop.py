@@ -22,7 +22,7 @@ with ``h = ts / n <= h_max``.
 
 Accuracy. On the paper's 0.1 rad step at 15 m/s, Heun at h = 1 ms differs from RK4 at
 h = 0.125 ms (converged to 1e-9 rad) by at most 1.5e-6 rad in side slip and 4e-5 rad/s in
-yaw rate (tests/simulation/test_simulation.py keeps the halving check); RK4 at 1 ms by
+yaw rate (tests/models/test_nonlinear.py keeps the halving check); RK4 at 1 ms by
 2e-8 rad. Heun at 1 ms costs half of RK4 and is the default.
 
 Validity. The wheel-spin modes are the stiff part of the model: their rate is

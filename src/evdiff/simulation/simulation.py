@@ -90,7 +90,8 @@ class Simulation:
     controller : object or str
         A built-in name ('equal-torque', 'ackermann', 'side-slip-pid'), a built-in
         controller object, or any object with ``reset(*, vehicle, sample_time_s,
-        trim_torque_Nm)`` and ``step(measurement) -> {"torque_rr_Nm": ..., "torque_rl_Nm": ...}``.
+        trim_torque_Nm)`` and ``step(measurement) -> {"torque_rr_Nm": ..., "torque_rl_Nm": ...}``;
+        None for a run stepped from outside through :meth:`stepper`.
     scenario : Scenario or str
         A :class:`~evdiff.scenarios.Scenario`, a built-in name ('step-0.1') or a YAML path.
     sample_time_s : float, optional
@@ -114,6 +115,7 @@ class Simulation:
                  limits: StabilityLimits | None = None, compiled: bool | None = None,
                  method: str = "rk2"):
         self.vehicle: Vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
+        # None: the run is stepped from outside (.stepper(); the Gymnasium environment's agent)
         self.controller = make_controller(controller) if isinstance(controller, str) else controller
         self.scenario: Scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
         if sample_time_s is None and isinstance(self.controller, BuiltinController):
@@ -140,6 +142,8 @@ class Simulation:
 
     @property
     def controller_name(self) -> str:
+        if self.controller is None:
+            return "external"
         return getattr(self.controller, "name", None) or type(self.controller).__name__
 
     @property
@@ -166,6 +170,8 @@ class Simulation:
 
     def solve(self) -> Solution:
         """Run the scenario; returns a :class:`~evdiff.solution.Solution`."""
+        if self.controller is None:
+            raise ValueError("this Simulation has no controller: step it with .stepper(), or give one")
         t0 = time.perf_counter()
         ws = self.workspace()
         trim = float(ws.x[S_T3])
