@@ -126,7 +126,9 @@ def stepper(plant, driver):
         for i in range(n):
             x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
-    @njit
+    # begin and finish are inlined where they are called (numba IR): the compiled loop around
+    # them measured ~5 % faster than with two calls per sample (benchmarks/compare_revisions.py)
+    @njit(inline="always")
     def begin(k, x, u, aux, dx, drv, meas, vp, tp, dp, lim, cfg, log, status):
         """Sample ``k``: driver, outputs at the sample instant, loss check, measurement.
         Returns True if the run goes on; else the last row is logged (unless the state is
@@ -147,7 +149,7 @@ def stepper(plant, driver):
             append_row(log, status, t, x, u, aux)
         return False
 
-    @njit
+    @njit(inline="always")
     def finish(k, x, u, aux, dx, work, cmd, vp, tp, cfg, log, status):
         """Sample ``k``, after the controller: its command into the input, a log row if
         due, the control period integrated. Returns False if the command is not finite or the
