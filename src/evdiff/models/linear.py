@@ -33,7 +33,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-import pandas as pd
 
 from evdiff.errors import EvdiffInputError
 from evdiff.models.vehicle import G  # m/s^2, the nonlinear model's
@@ -455,9 +454,11 @@ class LinearModel:
         return row
 
 
-def speed_sweep(vehicle, speeds, **options) -> pd.DataFrame:
-    """One row per speed of :meth:`LinearModel.summary` for ``vehicle``; ``options`` go to
-    :meth:`LinearModel.from_vehicle`."""
+def speed_sweep(vehicle, speeds, **options):
+    """A pandas DataFrame, one row per speed of :meth:`LinearModel.summary` for ``vehicle``;
+    ``options`` go to :meth:`LinearModel.from_vehicle`."""
+    import pandas as pd  # here, not at the top: the simulator needs this module, not pandas (~0.5 s to import)
+
     speeds = [float(v) for v in np.atleast_1d(np.asarray(speeds, dtype=float))]
     if not speeds:
         raise EvdiffInputError("speed sweep: no speeds given")
