@@ -27,7 +27,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from evdiff.layout import Layout, Row
+from evdiff.layout import WHEELS, Layout, Row
 from evdiff.models.layout import (
     A_TQ3, A_TQ4, C_RL, C_RR, CAUSE_NAMES, COMMAND, M_BETA, M_DELTA, M_R, M_VX, MEASUREMENT, ST_CAUSE, STABLE,
 )
@@ -45,7 +45,7 @@ ACTION_NAMES = COMMAND.names
 # bounds of the observation: beyond any state a running car reaches (observations clip here)
 _BOUND = {"vx_mps": 100.0, "vy_mps": 50.0, "side_slip_rad": np.pi, "yaw_rate_radps": 20.0,
           "yaw_rate_target_radps": 20.0, "steer_rad": 1.0, "vx_target_mps": 100.0,
-          **{f"wheel_speed_{w}_radps": 1000.0 for w in ("fl", "fr", "rr", "rl")},
+          **{f"wheel_speed_{w}_radps": 1000.0 for w in WHEELS},
           "ax_mps2": 200.0, "ay_mps2": 200.0, "roll_rad": 1.0, "roll_rate_radps": 50.0}
 OBS_HIGH = np.array([_BOUND[n] for n in OBS_NAMES], dtype=np.float32)
 OBS_LOW = -OBS_HIGH
