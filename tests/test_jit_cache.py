@@ -84,7 +84,7 @@ _LOOP_CACHE = r"""
 import json
 from evdiff.controllers.side_slip_pid import step as pid
 from evdiff.models.vehicle import ROLL_MODEL
-from evdiff.scenarios.kernels import drive
+from evdiff.drivers.open_loop import drive
 from evdiff.simulation import loop, simulate
 simulate("fsae-ev", "side-slip-pid", "step-0.1")
 s = loop.closed_loop(ROLL_MODEL, drive, pid).stats

@@ -44,18 +44,20 @@ def per_wheel(pattern: str, unit: str, description: str = "", signal: bool = Tru
 
 @dataclass(frozen=True)
 class Table:
-    """A variable-length table at the end of a layout: ``n`` rows of ``columns``, stored
-    column after column (all values of the first column, then the second, ...). ``count``
-    names the layout row that holds ``n``."""
+    """A variable-length table after the fixed rows of a layout: ``n`` rows of ``columns``,
+    stored column after column (all values of the first column, then the second, ...).
+    ``count`` names the layout row that holds ``n``; with several tables, ``offset`` names
+    the row that holds where this one starts (the first starts at the layout's size)."""
 
     count: str
     columns: tuple[Row, ...]
+    offset: str | None = None
 
 
 class Layout:
     """An ordered set of named rows: the declaration of one packed float64 vector."""
 
-    def __init__(self, title: str, rows: Iterable[Row], table: Table | None = None,
+    def __init__(self, title: str, rows: Iterable[Row], table: Table | tuple[Table, ...] | None = None,
                  blocks: Mapping[str, int] | None = None):
         self.title = title
         self.rows: tuple[Row, ...] = tuple(rows)
@@ -64,9 +66,13 @@ class Layout:
             if row.name in self._index:
                 raise ValueError(f"layout '{title}': row '{row.name}' declared twice")
             self._index[row.name] = i
-        if table is not None and table.count not in self._index:
-            raise ValueError(f"layout '{title}': table count '{table.count}' is not a row")
-        self.table = table
+        self.tables: tuple[Table, ...] = () if table is None else (table if isinstance(table, tuple) else (table,))
+        for tab in self.tables:
+            if tab.count not in self._index:
+                raise ValueError(f"layout '{title}': table count '{tab.count}' is not a row")
+            if len(self.tables) > 1 and (tab.offset is None or tab.offset not in self._index):
+                raise ValueError(f"layout '{title}': with several tables each needs an offset row")
+        self.table = self.tables[0] if len(self.tables) == 1 else None
         self._blocks = dict(blocks or {})
 
     # -- reading the declaration --------------------------------------------------------
@@ -141,53 +147,69 @@ class Layout:
     def zeros(self) -> np.ndarray:
         return np.zeros(self.size)
 
-    def pack(self, values: Mapping[str, float], table: np.ndarray | None = None) -> np.ndarray:
-        """The vector of ``values`` (every row named exactly once), followed by ``table``
-        (shape (n, columns)) if the layout has one; the count row is filled from it."""
+    def pack(self, values: Mapping[str, float], table=None) -> np.ndarray:
+        """The vector of ``values`` (every row named exactly once, but the tables' count and
+        offset rows, which are filled here), followed by the tables: ``table`` an array of
+        shape (n, columns) for a layout with one, a mapping {count row: array} for several
+        (a table not given is empty)."""
+        given = table if isinstance(table, Mapping) else ({} if table is None else
+                                                          {self.tables[0].count if self.tables else "": table})
+        filled = {n for t in self.tables for n in (t.count, t.offset) if n is not None}
         names = set(values)
-        count = self.table.count if self.table is not None else None
-        missing = [n for n in self.names if n not in names and n != count]
+        missing = [n for n in self.names if n not in names and n not in filled]
         unknown = sorted(names - set(self.names))
         if missing or unknown:
             parts = ([f"missing {', '.join(missing)}"] if missing else []) + \
                     ([f"unknown {', '.join(unknown)}"] if unknown else [])
             raise ValueError(f"{self.title}: {'; '.join(parts)}")
-        n = 0
-        if self.table is not None:
-            tab = np.zeros((0, len(self.table.columns))) if table is None else np.asarray(table, dtype=np.float64)
-            if tab.ndim != 2 or tab.shape[1] != len(self.table.columns):
-                raise ValueError(f"{self.title}: the table needs {len(self.table.columns)} columns "
-                                 f"({', '.join(c.name for c in self.table.columns)})")
-            n = tab.shape[0]
-        elif table is not None:
-            raise ValueError(f"{self.title}: this layout has no table")
-        out = np.zeros(self.size + n * (len(self.table.columns) if self.table else 0))
+        extra = sorted(set(given) - {t.count for t in self.tables})
+        if extra:
+            raise ValueError(f"{self.title}: no table '{extra[0]}' in this layout")
+        blocks = []
+        for tab in self.tables:
+            arr = given.get(tab.count)
+            arr = np.zeros((0, len(tab.columns))) if arr is None else np.asarray(arr, dtype=np.float64)
+            if arr.ndim != 2 or arr.shape[1] != len(tab.columns):
+                raise ValueError(f"{self.title}: the table '{tab.count}' needs {len(tab.columns)} columns "
+                                 f"({', '.join(c.name for c in tab.columns)})")
+            blocks.append(arr)
+        out = np.zeros(self.size + sum(b.size for b in blocks))
         for name, value in values.items():
             out[self._index[name]] = float(value)
-        if self.table is not None:
-            out[self._index[count]] = n
-            out[self.size:] = tab.T.ravel()
+        at = self.size
+        for tab, arr in zip(self.tables, blocks):
+            out[self._index[tab.count]] = arr.shape[0]
+            if tab.offset is not None:
+                out[self._index[tab.offset]] = at
+            out[at:at + arr.size] = arr.T.ravel()
+            at += arr.size
         return out
 
     def unpack(self, array) -> dict[str, float]:
         """``{name: value}`` of the fixed rows of a packed vector."""
         return {r.name: float(array[i]) for i, r in enumerate(self.rows)}
 
-    def table_of(self, array) -> np.ndarray:
-        """The table of a packed vector, shape (n, columns)."""
-        if self.table is None:
-            raise ValueError(f"{self.title}: this layout has no table")
-        n = int(array[self._index[self.table.count]])
-        return np.asarray(array[self.size:self.size + n * len(self.table.columns)]).reshape(len(self.table.columns), n).T
+    def table_of(self, array, count: str | None = None) -> np.ndarray:
+        """A table of a packed vector (the one named by its ``count`` row if there are
+        several), shape (n, columns)."""
+        tabs = [t for t in self.tables if count is None or t.count == count]
+        if len(tabs) != 1:
+            raise ValueError(f"{self.title}: say which table ({', '.join(t.count for t in self.tables)})"
+                             if tabs else f"{self.title}: no such table")
+        tab = tabs[0]
+        n = int(array[self._index[tab.count]])
+        at = int(array[self._index[tab.offset]]) if tab.offset is not None else self.size
+        k = len(tab.columns)
+        return np.asarray(array[at:at + n * k]).reshape(k, n).T
 
     def describe(self) -> str:
         """The declaration as a Markdown table (for documentation and help texts)."""
         lines = [f"{self.title}:", "", "| index | name | unit | what |", "|---:|---|---|---|"]
         lines += [f"| {i} | `{r.name}` | {r.unit} | {r.description} |" for i, r in enumerate(self.rows)]
-        if self.table is not None:
-            cols = ", ".join(f"`{c.name}` ({c.unit})" for c in self.table.columns)
-            lines.append(f"| {self.size}.. | table | | `{self.table.count}` rows of {cols}, column after column |")
+        for tab in self.tables:
+            cols = ", ".join(f"`{c.name}` ({c.unit})" for c in tab.columns)
+            lines.append(f"| {self.size}.. | table | | `{tab.count}` rows of {cols}, column after column |")
         return "\n".join(lines)
 
     def __repr__(self) -> str:
-        return f"Layout({self.title!r}, {self.size} rows{', with a table' if self.table else ''})"
+        return f"Layout({self.title!r}, {self.size} rows{f', {len(self.tables)} tables' if self.tables else ''})"

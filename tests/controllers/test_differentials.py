@@ -124,7 +124,7 @@ def test_gains_come_from_the_vehicle_file_and_can_be_overridden(fsae):
 
 def test_optional_motor_lag_is_first_order(fsae):
     tau = 0.05
-    v = fsae.replace(**{"powertrain.time_constant_s": tau})
+    v = fsae.replace(**{f"powertrain.motors.{m}.time_constant_s": tau for m in ("rr", "rl")})
     sol = Simulation(v, _Fixed(100.0, 100.0, start=0.5), step(0.0, duration_s=1.0)).solve()
     t, tq = sol.t, sol["torque_rr_Nm"]
     trim = tq[0]
@@ -135,7 +135,7 @@ def test_optional_motor_lag_is_first_order(fsae):
 
 
 def test_without_regeneration_the_motors_never_brake(fsae):
-    v = fsae.replace(**{"powertrain.regenerative": False})
+    v = fsae.replace(**{f"powertrain.motors.{m}.regenerative": False for m in ("rr", "rl")})
     sol = Simulation(v, _Fixed(-80.0, 50.0), step(0.0, duration_s=1.0)).solve()
     assert np.min(sol["torque_rl_Nm"]) >= 0.0
     assert np.min(sol["power_rl_W"]) >= 0.0

@@ -39,7 +39,7 @@ MODULE = textwrap.dedent('''
     @njit
     def step(cp, cs, vp, meas, cmd):
         t_base = speed.base_torque(cp, P_SPEED, cs, S_SPEED, cs[K_FIRST] != 0.0, cp[P_TS], vp, meas)
-        split(vp, meas, t_base, cp[P_BIAS], cmd)
+        split(vp, meas, t_base, cp[P_BIAS], 0.0, cmd)
         slip_limit.apply(cp, P_SLIP, vp, meas, cmd)
         cs[K_FIRST] = 0.0
 

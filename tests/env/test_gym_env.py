@@ -8,7 +8,7 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
-from evdiff.env import ACTION_NAMES, OBS_NAMES, TorqueVectoringEnv  # noqa: E402
+from evdiff.env import OBS_NAMES, TorqueVectoringEnv  # noqa: E402
 from evdiff.scenarios import step  # noqa: E402
 
 
@@ -28,9 +28,12 @@ def _rollout(env, policy):
             return obs, total, steps, terminated, info
 
 
+NAMES = TorqueVectoringEnv().action_names  # the paper's car: one motor per rear wheel
+
+
 def _action(rr, rl):
-    a = np.zeros(len(ACTION_NAMES), dtype=np.float32)
-    a[ACTION_NAMES.index("torque_rr_Nm")], a[ACTION_NAMES.index("torque_rl_Nm")] = rr, rl
+    a = np.zeros(len(NAMES), dtype=np.float32)
+    a[NAMES.index("torque_rr_Nm")], a[NAMES.index("torque_rl_Nm")] = rr, rl
     return a
 
 

@@ -70,7 +70,7 @@ def _free_rolling(vehicle, arm):
     x = V.straight_running_state(v, 15.0)
     u, aux = np.zeros(L.N_INPUT), np.zeros(L.N_AUX)
     k1, k2 = np.zeros(L.N_STATE), np.zeros(L.N_STATE)
-    V.apply_steer(u, vp, 0.0)
+    V.apply_driver(u, vp, np.zeros(L.DRIVER.size))
     for _ in range(3000):
         x[L.S_VX] = 15.0  # constant speed
         V.vehicle_rhs(x, u, vp, tp, k1, aux)
@@ -122,8 +122,9 @@ def test_motor_power_limit_holds(fsae):
     tyre = v.magic_formula()
     vp = V.pack_vehicle(v, tyre)
     w = 100.0
-    assert V.limit_torque(vp, 1e4, w) == pytest.approx(v.powertrain.peak_power_W / w)
-    assert V.limit_torque(vp, -1e4, 1.0) == -v.powertrain.torque_cap_Nm
+    rr, motor = L.MOTORS.index("rr"), v.powertrain.motors.rr
+    assert V.limit_torque(vp, rr, 1e4, w) == pytest.approx(motor.peak_power_W / w)
+    assert V.limit_torque(vp, rr, -1e4, 1.0) == -motor.torque_cap_Nm
     assert sol.stable
 
 

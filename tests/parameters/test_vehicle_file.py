@@ -31,7 +31,9 @@ def test_preset_matches_table_1(fsae):
     assert (c.roll_inertia_kgm2, c.yaw_inertia_kgm2) == (18.43, 250)
     assert fsae.suspension.roll_stiffness_Nm_per_rad == 51500
     assert fsae.suspension.roll_damping_Nms_per_rad == 6669
-    assert fsae.wheels.radius_m == 0.218 and fsae.powertrain.peak_power_W == 30000
+    assert fsae.wheels.radius_m == 0.218
+    assert fsae.powertrain.motor_names == ("rr", "rl")  # one motor per rear wheel, 30 kW each
+    assert fsae.powertrain.motors.rr.peak_power_W == fsae.powertrain.motors.rl.peak_power_W == 30000
     assert "fsae-ev" in preset_names()
     assert fsae.tyre_path().exists()
 

@@ -39,20 +39,20 @@ def test_python_controller_and_compiled_controller_give_identical_logs(fsae, nam
 def test_the_environment_runs_the_same_stepper(fsae):
     """A policy that acts every sample with the built-in controller's torques gives the
     compiled run's log (to the rounding of torque / cap * cap)."""
-    from evdiff.env import ACTION_NAMES, TorqueVectoringEnv
+    from evdiff.env import TorqueVectoringEnv
     from evdiff.controllers.base import Measurement
 
     sc = step(0.1, onset_s=0.2, duration_s=1.2)
     env = TorqueVectoringEnv(fsae, sc, policy_frequency_Hz=1.0 / fsae.controllers.sample_time_s, record=True)
     ctrl = SideSlipPID()
     _, info = env.reset(seed=0)
-    ctrl.reset(vehicle=fsae, sample_time_s=env.ts, trim_torque_Nm=float(V.straight_running_state(fsae, 15.0)[L.S_T3]))
-    cap = fsae.powertrain.torque_cap_Nm
+    ctrl.reset(vehicle=fsae, sample_time_s=env.ts, trim_torque_Nm=V.trim_torque_per_wheel(fsae))
+    cap = fsae.powertrain.motors.rr.torque_cap_Nm  # = the left one's
     done = False
     while not done:
         m = Measurement(L.MEASUREMENT.pack(info["measurement"]))
         torques = ctrl.step(m)
-        _, _, term, trunc, info = env.step(np.array([torques[n] / cap for n in ACTION_NAMES]))
+        _, _, term, trunc, info = env.step(np.array([torques[n] / cap for n in env.action_names]))
         done = term or trunc
     episode = env.solution()
     compiled = Simulation(fsae, "side-slip-pid", sc).solve()

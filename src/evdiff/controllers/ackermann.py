@@ -1,5 +1,6 @@
-"""The Ackermann differential (E1): each rear wheel tracks its slip-free Ackermann speed
-with a PI loop and anti-windup."""
+"""The Ackermann differential (E1): each driven wheel tracks its slip-free Ackermann speed
+with a PI loop and anti-windup (E1 is the rear wheels'; a front wheel's target follows
+from the same turn centre, docs/controllers.md)."""
 
 from __future__ import annotations
 
@@ -11,8 +12,11 @@ from pydantic import Field
 from evdiff._jit import njit
 from evdiff.controllers import slip_limit, speed
 from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, BuiltinController, Section
-from evdiff.layout import Layout, Row
-from evdiff.models.layout import C_RL, C_RR, M_DELTA, M_VX_TARGET, M_W3, M_W4, V_DR, V_LF, V_LR, V_REGEN, V_RW
+from evdiff.errors import EvdiffInputError
+from evdiff.layout import WHEELS, Layout, Row, per_wheel
+from evdiff.models.layout import (
+    C_TM, M_DELTA, M_VX_TARGET, M_W1, M_W3, M_W4, V_DF, V_DR, V_LF, V_LR, V_MPRES, V_MREGEN, V_RW,
+)
 from evdiff.models.vehicle import motor_torque_limit
 
 
@@ -37,71 +41,86 @@ P_SPEED, P_SLIP, P_OWN = (PARAMS.offset(b) for b in (speed.SECTION, slip_limit.S
 
 STATE = Layout.join("Ackermann state", [
     ("", COMMON_STATE), (speed.SECTION, speed.STATE),
-    (SECTION, Layout("wheel loops", [Row("integral_rl_rad", "rad", "integral of w*_L - w_L"),
-                                     Row("integral_rr_rad", "rad", "integral of w*_R - w_R")]))])
+    (SECTION, Layout("wheel loops", per_wheel("integral_{w}_rad", "rad", "integral of w*_i - w_i")))])
 S_SPEED = STATE.offset(speed.SECTION)
-K_IL, K_IR = STATE["ackermann.integral_rl_rad"], STATE["ackermann.integral_rr_rad"]
+K_I = STATE.wheels("ackermann.integral_{w}_rad")
+
+
+@njit(inline="always")
+def _target_factor(vp, i, t):
+    """w*_i R / vr: the slip-free speed of wheel ``i`` in a turn of steer tan(delta) = ``t``
+    about the rear-axle line, per unit of the rear-axle-centre speed: rear wheels
+    1 -/+ dr t / (2 l) (E1); front wheels, on the longer radius to the turn centre,
+    sqrt(t^2 + (1 -/+ df t / (2 l))^2)."""
+    l = vp[V_LF] + vp[V_LR]
+    if i >= 2:
+        k = vp[V_DR] * t / (2.0 * l)
+        return 1.0 + k if i == 2 else 1.0 - k
+    k = vp[V_DF] * t / (2.0 * l)
+    q = 1.0 - k if i == 0 else 1.0 + k
+    return math.sqrt(t * t + q * q)
 
 
 @njit
 def step(cp, cs, vp, meas, cmd):
-    """w_L,R = (vr/R)(1 -/+ dr tan(delta)/(2 l)) tracked by a PI loop per wheel (E1).
+    """Every driven wheel tracks its slip-free Ackermann speed (E1, extended to the fronts)
+    with a PI loop per wheel and anti-windup.
 
     speed source 0 ('demanded'): vr = vx*, the wheel loops also hold the speed and give the
     whole torque (the speed unit is not added: its integrator would fight theirs).
-    Source 1 ('measured'): vr = R (w3 + w4)/2, the measured rear-axle speed, so the two
-    targets straddle the wheels' own mean: the loops act only on the left/right difference
-    and the speed unit gives T_base."""
+    Source 1 ('measured'): vr = R (w3 + w4)/2, the measured rear-axle speed, so the targets
+    straddle the wheels' own mean: the loops act only on the differences and the speed
+    unit gives T_base."""
     ts = cp[P_TS]
     rw = vp[V_RW]
-    k = vp[V_DR] * math.tan(meas[M_DELTA]) / (2.0 * (vp[V_LF] + vp[V_LR]))
+    t = math.tan(meas[M_DELTA])
     if cp[P_OWN + SRC] == 0.0:
         vr = meas[M_VX_TARGET]
         t_base = 0.0
     else:
         vr = 0.5 * rw * (meas[M_W3] + meas[M_W4])
         t_base = speed.base_torque(cp, P_SPEED, cs, S_SPEED, cs[K_FIRST] != 0.0, ts, vp, meas)
-    e_l = vr / rw * (1.0 - k) - meas[M_W4]
-    e_r = vr / rw * (1.0 + k) - meas[M_W3]
-    lim_l = motor_torque_limit(vp, meas[M_W4])
-    lim_r = motor_torque_limit(vp, meas[M_W3])
     kp, ki = cp[P_OWN + KP], cp[P_OWN + KI]
-    il = cs[K_IL] + e_l * ts
-    ir = cs[K_IR] + e_r * ts
-    t_l = t_base + kp * e_l + ki * il
-    t_r = t_base + kp * e_r + ki * ir
-    # anti-windup: no integration while saturated in the direction of the error
-    if (t_l > lim_l and e_l > 0.0) or (t_l < -lim_l and e_l < 0.0):
-        il = cs[K_IL]
-        t_l = t_base + kp * e_l + ki * il
-    if (t_r > lim_r and e_r > 0.0) or (t_r < -lim_r and e_r < 0.0):
-        ir = cs[K_IR]
-        t_r = t_base + kp * e_r + ki * ir
-    cs[K_IL] = il
-    cs[K_IR] = ir
-    t_l = min(max(t_l, -lim_l), lim_l)
-    t_r = min(max(t_r, -lim_r), lim_r)
-    if vp[V_REGEN] == 0.0:
-        t_l = max(t_l, 0.0)
-        t_r = max(t_r, 0.0)
-    cmd[C_RL] = t_l
-    cmd[C_RR] = t_r
+    for i in range(4):
+        if vp[V_MPRES + i] == 0.0:
+            continue
+        e = vr / rw * _target_factor(vp, i, t) - meas[M_W1 + i]
+        lim = motor_torque_limit(vp, i, meas[M_W1 + i])
+        integral = cs[K_I + i] + e * ts
+        torque = t_base + kp * e + ki * integral
+        # anti-windup: no integration while saturated in the direction of the error
+        if (torque > lim and e > 0.0) or (torque < -lim and e < 0.0):
+            integral = cs[K_I + i]
+            torque = t_base + kp * e + ki * integral
+        cs[K_I + i] = integral
+        torque = min(max(torque, -lim), lim)
+        if vp[V_MREGEN + i] == 0.0:
+            torque = max(torque, 0.0)
+        cmd[C_TM + i] = torque
     slip_limit.apply(cp, P_SLIP, vp, meas, cmd)
     cs[K_FIRST] = 0.0
 
 
 class Ackermann(BuiltinController):
-    """Each rear wheel tracks its slip-free Ackermann speed (E1) with a PI loop."""
+    """Every driven wheel tracks its slip-free Ackermann speed (E1) with a PI loop: a motor
+    per driven wheel needed."""
 
     name = "ackermann"
     PARAMS, STATE = PARAMS, STATE
     SECTIONS = {SECTION: AckermannGains, speed.SECTION: speed.SpeedUnit, slip_limit.SECTION: slip_limit.SlipLimit}
     kernel = staticmethod(step)
 
+    def check_vehicle(self, vehicle) -> None:
+        axles = [a for a in ("front", "rear") if getattr(vehicle.powertrain.motors, a) is not None]
+        if axles:
+            raise EvdiffInputError(
+                f"ackermann drives each wheel to its own speed, which needs a motor per driven wheel; "
+                f"{vehicle.name} drives its {' and '.join(axles)} axle through a differential "
+                f"(use equal-torque: the differential shares the torque)")
+
     def initial_state(self, trim_torque_Nm):
         out = speed.initial_state(speed.SECTION, self.cp[P_SPEED + speed.KI], trim_torque_Nm)
         ki = self.cp[P_OWN + KI]
         if self.cp[P_OWN + SRC] == 0.0 and ki != 0.0:  # the wheel loops hold the speed: trim them
-            out.update({"ackermann.integral_rl_rad": trim_torque_Nm / ki,
-                        "ackermann.integral_rr_rad": trim_torque_Nm / ki})
+            out.update({f"ackermann.integral_{w}_rad": trim_torque_Nm / ki for w in WHEELS})
         return out

@@ -6,8 +6,10 @@ Any object with these two methods is a controller (the Gymnasium-like contract):
     reset(*, vehicle, sample_time_s, trim_torque_Nm) -> None
     step(measurement: Measurement) -> {"torque_rr_Nm": float, "torque_rl_Nm": float}
 
-``step`` is called once per sample ``ts`` and returns the torque asked of each motor by
-name (the rows of :data:`evdiff.models.layout.COMMAND`); the torques are held until the
+``step`` is called once per sample ``ts`` and returns the torque asked of each motor of
+the car by name (``torque_<motor>_Nm``, the motors of the vehicle file's
+``powertrain.motors``: rr and rl on the paper's car, fl, fr, rr, rl on a four-motor car,
+rear on a car with one rear motor through a differential); the torques are held until the
 next sample and limited by the motors. A user's Python controller runs through the
 simulator's Python path; the built-ins also run inside the compiled loop, through the same
 kernels, so a controller behaves the same whichever loop drives it.
@@ -82,9 +84,9 @@ for _row in MEASUREMENT:
     setattr(Measurement, _row.name, _make_property(MEASUREMENT[_row.name]))
 
 
-def command_dict(cmd: np.ndarray) -> dict[str, float]:
-    """``{name: torque}`` of a packed command vector."""
-    return COMMAND.unpack(cmd)
+def command_dict(cmd: np.ndarray, motors) -> dict[str, float]:
+    """``{torque_<motor>_Nm: torque}`` of the ``motors`` in a packed command vector."""
+    return {f"torque_{m}_Nm": float(cmd[COMMAND[f"torque_{m}_Nm"]]) for m in motors}
 
 
 class BuiltinController:
@@ -147,9 +149,14 @@ class BuiltinController:
                                      f"vehicle file (it has values without a default)") from None
         return known
 
+    def check_vehicle(self, vehicle) -> None:
+        """Refuse (EvdiffInputError, saying why) a drive layout this controller cannot drive."""
+
     # -- packing ------------------------------------------------------------------------
     def packed(self, vehicle, sample_time_s: float | None = None) -> np.ndarray:
-        """The float64 parameter vector of the compiled step (:attr:`PARAMS`)."""
+        """The float64 parameter vector of the compiled step (:attr:`PARAMS`); refuses a
+        vehicle whose drive layout this controller cannot drive."""
+        self.check_vehicle(vehicle)
         s = self.settings(vehicle)
         if sample_time_s is not None:
             s["sample_time_s"] = sample_time_s
@@ -175,6 +182,7 @@ class BuiltinController:
         if self.cp is None or self._packed_for != key:  # the gain schedule costs ~10 ms: once
             self.cp = self.packed(vehicle, sample_time_s)
             self.vp = pack_vehicle(vehicle, vehicle.magic_formula())
+            self._motors = vehicle.powertrain.motor_names
             self._packed_for = key
         self.cs[:] = 0.0
         for name, value in self.initial_state(trim_torque_Nm).items():
@@ -185,7 +193,7 @@ class BuiltinController:
         if self.cp is None:
             raise RuntimeError(f"{type(self).__name__}.step() called before reset()")
         self.kernel(self.cp, self.cs, self.vp, measurement.array, self._cmd)
-        return command_dict(self._cmd)
+        return command_dict(self._cmd, self._motors)
 
     def __repr__(self) -> str:
         extra = ", ".join(f"{k}={v!r}" for k, v in self.overrides.items())

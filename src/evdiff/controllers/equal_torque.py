@@ -1,4 +1,5 @@
-"""Equal torque (an open differential): both motors get the speed unit's torque."""
+"""Equal torque (an open differential): every driven wheel gets the speed unit's torque.
+It drives any layout; on a car with an axle motor its differential does the sharing."""
 
 from __future__ import annotations
 
@@ -18,15 +19,15 @@ S_SPEED = STATE.offset(speed.SECTION)
 
 @njit
 def step(cp, cs, vp, meas, cmd):
-    """T_L = T_R = T_base."""
+    """T_base to every driven wheel (an axle motor: 2 T_base, which its differential shares)."""
     t_base = speed.base_torque(cp, P_SPEED, cs, S_SPEED, cs[K_FIRST] != 0.0, cp[P_TS], vp, meas)
-    split(vp, meas, t_base, 0.0, cmd)
+    split(vp, meas, t_base, 0.0, 0.0, cmd)
     slip_limit.apply(cp, P_SLIP, vp, meas, cmd)
     cs[K_FIRST] = 0.0
 
 
 class EqualTorque(BuiltinController):
-    """Open differential: both motors get the speed unit's torque."""
+    """Open differential: every driven wheel gets the speed unit's torque."""
 
     name = "equal-torque"
     PARAMS, STATE = PARAMS, STATE

@@ -1,7 +1,9 @@
 """The paper's side-slip PID (E25-E30): a PID on e_beta = beta* - beta with beta* = 0, its
 gain scheduled on speed by Z0 R / Z2 from the linear model, an optional feed-forward
 dT* = -Z1 R delta / Z2 (E24), anti-windup, and a fade to an open differential below the
-hand-over speed. T_R = T_base + dT/2, T_L = T_base - dT/2."""
+hand-over speed. T_R = T_base + dT/2, T_L = T_base - dT/2 on the rear axle; on other
+layouts the same yaw moment is shared out over the axles with a motor per wheel
+(:func:`evdiff.controllers.split.split`, docs/controllers.md)."""
 
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ from evdiff._tables import interp_clamped
 from evdiff.controllers import slip_limit, speed
 from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, BuiltinController, Section
 from evdiff.controllers.split import split
+from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_BETA, M_DELTA, M_VX
 
@@ -30,6 +33,10 @@ class SideSlipGains(Section):
     handover_width_mps: float = Field(gt=0, description="width of the linear fade")
     max_torque_difference_Nm: float = Field(gt=0, description="|dT| limit of the side-slip unit")
     derivative_filter_s: float = Field(ge=0, description="time constant of the D-term filter")
+    yaw_moment_front_share: float = Field(
+        default=0.5, ge=0, le=1,
+        description="on a car with a motor per wheel on both axles, the share of the yaw moment the front "
+                    "axle makes (default 0.5: each axle's tyres carry half of what the torque difference asks)")
 
 
 SECTION = "side_slip"
@@ -42,6 +49,7 @@ OWN = Layout("side-slip PID gains", [
     Row("handover_width_mps", "m/s", "width of the fade"),
     Row("max_torque_difference_Nm", "N m", "|dT| limit"),
     Row("derivative_filter_s", "s", "D-term filter time constant"),
+    Row("yaw_moment_front_share", "-", "front axle's share of the yaw moment, both axles vectoring"),
     Row("schedule_n", "-", "rows of the speed schedule"),
 ], table=Table("schedule_n", (
     Row("speed_mps", "m/s", "schedule speed"),
@@ -49,8 +57,9 @@ OWN = Layout("side-slip PID gains", [
     Row("feedforward_Nm_per_rad", "N m/rad", "dT* per rad of steer at that speed (E24)"),
 )))
 KP, KI, KD, FF = OWN["kp"], OWN["ki_per_s"], OWN["kd_s"], OWN["feedforward"]
-VH, VW, DTMAX, TF, NSCHED = (OWN[n] for n in ("handover_speed_mps", "handover_width_mps",
-                                              "max_torque_difference_Nm", "derivative_filter_s", "schedule_n"))
+VH, VW, DTMAX, TF, FRONT, NSCHED = (OWN[n] for n in (
+    "handover_speed_mps", "handover_width_mps", "max_torque_difference_Nm", "derivative_filter_s",
+    "yaw_moment_front_share", "schedule_n"))
 GAIN_COLUMN, FF_COLUMN = 1, 2
 
 PARAMS = Layout.join("side-slip PID parameters", [
@@ -91,7 +100,7 @@ def step(cp, cs, vp, meas, cmd):
     dt_cmd = fade * (gain * (cp[P_OWN + KP] * e + cp[P_OWN + KI] * i_new + cp[P_OWN + KD] * cs[K_D]) + ff)
     dt_cmd = min(max(dt_cmd, -dt_max), dt_max)
     t_base = speed.base_torque(cp, P_SPEED, cs, S_SPEED, first, ts, vp, meas)
-    achieved = split(vp, meas, t_base, dt_cmd, cmd)
+    achieved = split(vp, meas, t_base, dt_cmd, cp[P_OWN + FRONT], cmd)
     # anti-windup: when the motors cannot give the asked difference, and integrating would
     # ask for more of it, keep the integrator where it was
     push = gain * e  # direction in which integration moves dT
@@ -111,6 +120,15 @@ class SideSlipPID(BuiltinController):
     PARAMS, STATE = PARAMS, STATE
     SECTIONS = {SECTION: SideSlipGains, speed.SECTION: speed.SpeedUnit, slip_limit.SECTION: slip_limit.SlipLimit}
     kernel = staticmethod(step)
+
+    def check_vehicle(self, vehicle) -> None:
+        pt = vehicle.powertrain
+        if not any(getattr(pt.motors, left) is not None for left in ("fl", "rl")):
+            raise EvdiffInputError(
+                f"side-slip-pid makes a yaw moment by a torque difference between the wheels of an axle, which "
+                f"needs a motor per wheel on at least one axle; {vehicle.name} has "
+                f"{', '.join(pt.motor_names)} (an axle motor through a differential: use equal-torque, "
+                f"the differential is this car's own controller)")
 
     def table(self, vehicle):
         speeds, gain, ff = _gain_schedule(vehicle)

@@ -1,6 +1,6 @@
 """The speed unit every built-in method shares (docs/controllers.md): a PID from the
 speed error vx* - vx to the base torque of each driven wheel, with anti-windup by
-conditional integration against the motor limit."""
+conditional integration against the motor limit (the tightest driven wheel's)."""
 
 from __future__ import annotations
 
@@ -8,12 +8,12 @@ from __future__ import annotations
 from evdiff._jit import njit
 from evdiff.controllers.base import Section
 from evdiff.layout import Layout, Row
-from evdiff.models.layout import M_VX, M_VX_TARGET, M_W3, M_W4
-from evdiff.models.vehicle import motor_torque_limit
+from evdiff.models.layout import M_VX, M_VX_TARGET, M_W1
+from evdiff.models.vehicle import drive_limit_per_wheel
 
 
 class SpeedUnit(Section):
-    """PID from (vx* - vx) to the base torque of each rear wheel."""
+    """PID from (vx* - vx) to the base torque of each driven wheel."""
 
     kp_Nm_per_mps: float
     ki_Nm_per_m: float
@@ -44,12 +44,12 @@ def initial_state(prefix: str, settings_ki: float, trim_torque_Nm: float) -> dic
 
 @njit(inline="always")
 def base_torque(cp, p0, cs, s0, first, ts, vp, meas):
-    """Base torque of each rear wheel (N m). ``p0``/``s0``: where this block starts in the
+    """Base torque of each driven wheel (N m). ``p0``/``s0``: where this block starts in the
     controller's parameter and state vectors; ``first``: the run's first sample."""
     e = meas[M_VX_TARGET] - meas[M_VX]
     de = 0.0 if first else (e - cs[s0 + K_EPREV]) / ts
     cs[s0 + K_EPREV] = e
-    lim = min(motor_torque_limit(vp, meas[M_W3]), motor_torque_limit(vp, meas[M_W4]))
+    lim = drive_limit_per_wheel(vp, meas, M_W1)
     i_new = cs[s0 + K_I] + e * ts
     t = cp[p0 + KP] * e + cp[p0 + KI] * i_new + cp[p0 + KD] * de
     if (t > lim and e > 0.0) or (t < -lim and e < 0.0):

@@ -9,9 +9,9 @@ and policy frequencies.
 - Observation (float32, :data:`OBS_NAMES`): the controller's measurement at the sample
   instant (:data:`evdiff.models.layout.MEASUREMENT` without the time) and the
   neutral-steer yaw rate r* after the yaw rate.
-- Action (float32, in [-1, 1]^2, :data:`ACTION_NAMES`): the torque of each motor in the
-  order of :data:`evdiff.models.layout.COMMAND` (rear-right, rear-left), as fractions of
-  the motor torque cap; the motors' power and torque limits apply as in the simulator.
+- Action (float32, in [-1, 1]^n, ``env.action_names``): the torque of each motor of the
+  car (``torque_<motor>_Nm``: rear-right, rear-left on the paper's car), as fractions of
+  that motor's torque cap; the motors' power and torque limits apply as in the simulator.
 - Reward per policy step: -(beta / 0.01 rad)^2 - w_r ((r - r*) / 0.1 rad/s)^2, averaged
   over the plant samples of the step; w_r = ``yaw_rate_weight``. The paper's two errors,
   made dimensionless by a side slip and a yaw-rate error a driver would notice.
@@ -28,9 +28,7 @@ import numpy as np
 from gymnasium import spaces
 
 from evdiff.layout import WHEELS, Layout, Row
-from evdiff.models.layout import (
-    A_TQ3, A_TQ4, C_RL, C_RR, CAUSE_NAMES, COMMAND, M_BETA, M_DELTA, M_R, M_VX, MEASUREMENT, ST_CAUSE, STABLE,
-)
+from evdiff.models.layout import AUX, CAUSE_NAMES, COMMAND, M_BETA, M_DELTA, M_R, M_VX, MEASUREMENT, NORMAL_ENDS, ST_CAUSE
 from evdiff.parameters.vehicle import Vehicle
 from evdiff.scenarios.scenario import Scenario
 from evdiff.simulation.simulation import Simulation, StabilityLimits
@@ -40,19 +38,17 @@ _at = [r.name for r in _rows].index("yaw_rate_radps") + 1
 OBSERVATION = Layout("observation", _rows[:_at] + [
     Row("yaw_rate_target_radps", "rad/s", "neutral-steer yaw rate r* = vx delta / l (E36)")] + _rows[_at:])
 OBS_NAMES = OBSERVATION.names
-ACTION_NAMES = COMMAND.names
 
 # bounds of the observation: beyond any state a running car reaches (observations clip here)
 _BOUND = {"vx_mps": 100.0, "vy_mps": 50.0, "side_slip_rad": np.pi, "yaw_rate_radps": 20.0,
-          "yaw_rate_target_radps": 20.0, "steer_rad": 1.0, "vx_target_mps": 100.0,
+          "yaw_rate_target_radps": 20.0, "steer_rad": 1.0, "vx_target_mps": 100.0, "brake_demand": 1.0,
           **{f"wheel_speed_{w}_radps": 1000.0 for w in WHEELS},
           "ax_mps2": 200.0, "ay_mps2": 200.0, "roll_rad": 1.0, "roll_rate_radps": 50.0}
 OBS_HIGH = np.array([_BOUND[n] for n in OBS_NAMES], dtype=np.float32)
 OBS_LOW = -OBS_HIGH
-OBS_LOW[OBSERVATION["vx_mps"]] = 0.0
+OBS_LOW[OBSERVATION["vx_mps"]] = OBS_LOW[OBSERVATION["brake_demand"]] = 0.0
 BETA_SCALE = 0.01  # rad
 YAW_SCALE = 0.1  # rad/s
-A_APPLIED = {C_RR: A_TQ3, C_RL: A_TQ4}  # the torque each motor applied, in command order
 _FROM_MEAS = np.array([MEASUREMENT[n] if n in MEASUREMENT else -1 for n in OBS_NAMES])
 
 
@@ -89,10 +85,14 @@ class TorqueVectoringEnv(gym.Env):
                              f"{1 / self.ts:g} Hz")
         self.yaw_rate_weight = float(yaw_rate_weight)
         self.record = bool(record)
-        self._cap = self.vehicle.powertrain.torque_cap_Nm
+        motors = self.vehicle.powertrain.motor_names
+        self.action_names = tuple(f"torque_{m}_Nm" for m in motors)
+        self._slots = np.array([COMMAND[n] for n in self.action_names])
+        self._applied = np.array([AUX[n] for n in self.action_names])
+        self._cap = np.array([getattr(self.vehicle.powertrain.motors, m).torque_cap_Nm for m in motors])
         self._l = self.vehicle.wheelbase_m
         self.observation_space = spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(COMMAND.size,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(len(motors),), dtype=np.float32)
         self._stepper = None
 
     def _observe(self) -> np.ndarray:
@@ -104,7 +104,7 @@ class TorqueVectoringEnv(gym.Env):
         ws = self._ws
         return {"t_s": self._stepper.t, "cause": CAUSE_NAMES[int(ws.status[ST_CAUSE])],
                 "measurement": MEASUREMENT.unpack(ws.meas),
-                **{n: float(ws.aux[A_APPLIED[i]]) for i, n in enumerate(ACTION_NAMES)}}
+                **{n: float(ws.aux[i]) for n, i in zip(self.action_names, self._applied)}}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -117,7 +117,7 @@ class TorqueVectoringEnv(gym.Env):
         if self._stepper is None:
             raise RuntimeError("call reset() before step()")
         ws = self._ws
-        ws.cmd[:] = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0) * self._cap
+        ws.cmd[self._slots] = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0) * self._cap
         cost, n, running = 0.0, 0, True
         for _ in range(self.n_plant):
             running = self._stepper.advance()
@@ -127,7 +127,7 @@ class TorqueVectoringEnv(gym.Env):
             r_err = m[M_VX] * m[M_DELTA] / self._l - m[M_R]
             cost += (m[M_BETA] / BETA_SCALE) ** 2 + self.yaw_rate_weight * (r_err / YAW_SCALE) ** 2
             n += 1
-        terminated = int(ws.status[ST_CAUSE]) != STABLE
+        terminated = CAUSE_NAMES[int(ws.status[ST_CAUSE])] not in NORMAL_ENDS
         truncated = not terminated and not running
         info = self._info()
         if terminated:

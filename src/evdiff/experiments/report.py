@@ -101,8 +101,8 @@ def parameters_section(vehicle, vehicle_path) -> list[str]:
         "|---|---|---|---|",
     ]
     for key, value in values.items():
-        if key in ("name", "source"):
-            continue
+        if key in ("name", "source") or (value is None and key not in comments):
+            continue  # an optional part the car does not have (a motor slot, a differential)
         comment = comments.get(key, "")
         if comment.startswith("Table 1"):
             origin = "paper (Table 1)"
@@ -297,14 +297,15 @@ def physics_section(vehicle, runs, results, sens) -> list[str]:
 
     # (d) what limits the side-slip controller
     rows = {sc: _row(runs, sc, PROPOSED) for sc in SCENARIOS}
-    pt = vehicle.powertrain
-    limit_v = float(motor_torque_limits(vehicle, [v / vehicle.wheels.radius_m])[0])  # free rolling at v
+    first = vehicle.powertrain.motor_names[0]
+    motor = getattr(vehicle.powertrain.motors, first)
+    limit_v = float(motor_torque_limits(vehicle, first, [v / vehicle.wheels.radius_m])[0])  # free rolling at v
     worst = max(SCENARIOS, key=lambda sc: rows[sc]["peak_abs_torque_difference"])
     at_limit = max(rows[sc]["motor_limit_fraction"] for sc in SCENARIOS)
     text = ("**What limits the side-slip controller.** Its torque difference peaks at "
             f"{rows[worst]['peak_abs_torque_difference']:.0f} N m ({SCENARIO_LABELS[worst]}); each motor can give "
-            f"{limit_v:.0f} N m at {v:g} m/s (the smaller of its {pt.torque_cap_Nm:g} N m cap and "
-            f"{pt.peak_power_W / 1000:g} kW at the wheel speed), and a motor is at that limit for "
+            f"{limit_v:.0f} N m at {v:g} m/s (the smaller of its {motor.torque_cap_Nm:g} N m cap and "
+            f"{motor.peak_power_W / 1000:g} kW at the wheel speed), and a motor is at that limit for "
             + ", ".join(f"{rows[sc]['motor_limit_fraction']:.0%}" for sc in SCENARIOS) + " of the four windows. ")
     text += ("The motors are not what bounds it here; " if at_limit < 0.01 else "The motors saturate; besides, ")
     text += ("the inner rear tyre is: its load falls to "

@@ -108,9 +108,9 @@ def run_features(sol, vehicle, tyre=None, static=None) -> dict:
     mux_end = float(tyre.peak_friction(max(fz_end, 1.0), **kw)[0])
 
     at_limit = np.zeros(int(sel.sum()), dtype=bool)
-    for w in ("rl", "rr"):
-        limit = motor_torque_limits(vehicle, sol[f"wheel_speed_{w}_radps"][sel])
-        at_limit |= np.abs(sol[f"torque_{w}_Nm"][sel]) >= MOTOR_LIMIT_FRACTION * limit
+    for m in vehicle.powertrain.motor_names:
+        limit = motor_torque_limits(vehicle, m, sol[f"motor_speed_{m}_radps"][sel])
+        at_limit |= np.abs(sol[f"torque_{m}_Nm"][sel]) >= MOTOR_LIMIT_FRACTION * limit
     ay = sol["ay_mps2"]
 
     feats = {

@@ -6,9 +6,9 @@ window is the scenario's: the 5 s after a step's onset, the 6 s of a sine (the s
 paper's figures show). A run that lost stability inside the window is averaged over the
 part it lived (``window_complete`` False): the table then says it diverged, and when.
 
-Energies are mechanical, at the wheel: the integral of the motor torque times the wheel
-speed over the whole run, split into drawn (T w > 0) and regenerated (T w < 0); motor and
-inverter losses are not modelled.
+Energies are mechanical, at the wheel, per motor: the integral of the motor torque times
+its speed (an axle motor's: its wheels' mean) over the whole run, split into drawn
+(T w > 0) and regenerated (T w < 0); motor and inverter losses are not modelled.
 """
 
 from __future__ import annotations
@@ -16,6 +16,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+
+
+_ENERGY_ORDER = ("rl", "rr", "fl", "fr", "front", "rear")  # the paper's motors first
 
 
 class Metric(NamedTuple):
@@ -38,9 +41,10 @@ METRICS: tuple[Metric, ...] = (
     Metric("peak_abs_yaw_rate_error", "float", "rad/s", "largest |r* - r| in the window"),
     Metric("peak_inner_slip_ratio", "float", "-", "inner driven wheel's slip ratio of largest size in the window"),
     Metric("min_vx", "float", "m/s", "lowest forward speed"),
-    Metric("peak_abs_torque_difference", "float", "N m", "largest |T_RR - T_RL|"),
-    *(Metric(f"energy_{what}_{w}_J", "float", "J", f"mechanical energy {what} by the motor of wheel {w}")
-      for w in ("rl", "rr") for what in ("drawn", "regen")),
+    Metric("peak_abs_torque_difference", "float", "N m",
+           "largest |sum over the axles of (right - left) drive torque| (the paper's car: |T_RR - T_RL|)"),
+    *(Metric(f"energy_{what}_{m}_J", "float", "J", f"mechanical energy {what} by motor {m} (0 if the car has none)")
+      for m in _ENERGY_ORDER for what in ("drawn", "regen")),
 )
 """Every number :func:`compute_metrics` returns, in its order: the one declaration the
 results tables (sweeps) take their columns from."""
@@ -81,12 +85,13 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
         "peak_abs_yaw_rate_error": float(np.max(np.abs(r_err[sel]))) if len(tw) else 0.0,
         "peak_inner_slip_ratio": float(kin[sel][i_peak]) if len(tw) else 0.0,
         "min_vx": float(np.min(sol["vx_mps"])),
-        "peak_abs_torque_difference": float(np.max(np.abs(sol["torque_rr_Nm"] - sol["torque_rl_Nm"]))),
+        "peak_abs_torque_difference": float(np.max(np.abs(
+            (sol["drive_torque_fr_Nm"] - sol["drive_torque_fl_Nm"]) + (sol["drive_torque_rr_Nm"] - sol["drive_torque_rl_Nm"])))),
     }
-    for w in ("rl", "rr"):
-        p = sol[f"power_{w}_W"]
-        out[f"energy_drawn_{w}_J"] = _trapz(np.maximum(p, 0.0), t)
-        out[f"energy_regen_{w}_J"] = _trapz(np.maximum(-p, 0.0), t)
+    for m in _ENERGY_ORDER:
+        p = sol[f"power_{m}_W"] if m in sol.motors else np.zeros(len(t))
+        out[f"energy_drawn_{m}_J"] = _trapz(np.maximum(p, 0.0), t)
+        out[f"energy_regen_{m}_J"] = _trapz(np.maximum(-p, 0.0), t)
     return out
 
 

@@ -27,16 +27,17 @@ class Plant(NamedTuple):
     derivatives: Callable
     """``derivatives(x, u, vp, tp, aux, dx)``: fill ``dx`` (and the applied torques in
     ``aux``) from ``outputs``' ``aux`` and the commanded torques."""
-    apply_steer: Callable
-    """``apply_steer(u, vp, steer)``: the steer input and what derives from it."""
+    apply_driver: Callable
+    """``apply_driver(u, vp, drv)``: the driver's command (steer, brake) into the input."""
     apply_command: Callable
     """``apply_command(u, vp, cmd)``: the motor torque command into the input."""
     measure: Callable
     """``measure(x, u, aux, drv, t, meas)``: the controller's measurement at a sample."""
     loss_cause: Callable
-    """``loss_cause(x, aux, lim, vx_target) -> int``: why the state counts as lost, or 0."""
+    """``loss_cause(x, aux, lim, drv) -> int``: why the state counts as lost, or 0."""
     stiffness: Callable
     """``stiffness(x, vp, tp, aux) -> float``: the largest rate (1/s) of the stiff modes,
     which bounds the integrator's step."""
-    end_period: Callable
-    """``end_period(x, u, vp, aux)``: bookkeeping after a control period."""
+    end_step: Callable
+    """``end_step(x, x0, u, vp, aux)``: after each integration step from ``x0``, the events
+    the smooth equations cannot carry (a wheel braked to rest, a clutch that grabs)."""

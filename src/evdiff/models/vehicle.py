@@ -23,15 +23,17 @@ import numpy as np
 
 from evdiff._jit import njit
 from evdiff.models.layout import (
-    A_AX, A_AY, A_ALPHA, A_DELTA, A_FX, A_FY, A_FZ, A_GAMMA, A_KAPPA, A_PDOT, A_RDOT, A_TQ3, A_TQ4,
-    C_RL, C_RR, CAUSE_FLARE, CAUSE_LOCK, CAUSE_NONFINITE, CAUSE_SIDE_SLIP, CAUSE_SPEED, CAUSE_SPIN,
-    D_STEER, D_VX_TARGET, LIM_KAPPA_FLARE, LIM_KAPPA_LOCK, LIM_TAN_BETA, LIM_VX_FRAC, LIM_YAW,
-    M_AX, M_AY, M_BETA, M_DELTA, M_P, M_PHI, M_R, M_T, M_VX, M_VX_TARGET, M_VY, M_W1, N_STATE,
-    S_AX, S_AY, S_P, S_PHI, S_PSI, S_R, S_T3, S_T4, S_VX, S_VY, S_W1, S_W3, S_W4, S_X, S_Y, STABLE,
-    U_C1, U_C2, U_D1, U_D2, U_DELTA, U_S1, U_S2, U_T3, U_T4, V_ACK, V_ARR, V_CDF, V_CDR, V_CF,
-    V_CGF, V_CGR, V_CR, V_DF, V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF, V_HUR, V_IX, V_IZ, V_JF,
-    V_JR, V_KF, V_KR, V_LF, V_LR, V_M, V_MS, V_MUF, V_MUR, V_PMAX, V_PRES, V_REGEN, V_RW, V_SIDE_L,
-    V_SIDE_R, V_TAUA, V_TAUM, V_TCAP, VEHICLE,
+    A_AX, A_AY, A_ALPHA, A_DELTA, A_FX, A_FY, A_FZ, A_GAMMA, A_KAPPA, A_MU, A_PDOT, A_RDOT, A_TBRK, A_TDRV,
+    A_TQ, A_TRANSFER, AXLE_DIFF, AXLE_NAMES, AXLE_UNDRIVEN, AXLE_WHEEL_MOTORS, AXLE_WHEELS, C_TM, CAUSE_FLARE,
+    CAUSE_LOCK, CAUSE_NONFINITE, CAUSE_SIDE_SLIP, CAUSE_SPEED, CAUSE_SPIN, CAUSE_STOPPED, D_BRAKE, D_STEER,
+    D_VX_TARGET, DIFF_LOCKED, DIFF_LSD, DIFF_NONE, DIFF_OPEN, LIM_KAPPA_FLARE, LIM_KAPPA_LOCK, LIM_TAN_BETA,
+    LIM_VX_FRAC, LIM_YAW, M_AX, M_AY, M_BETA, M_BRAKE, M_DELTA, M_P, M_PHI, M_R, M_T, M_VX, M_VX_TARGET, M_VY,
+    M_W1, MOT_FRONT, MOTORS, N_MOTORS, N_STATE, S_AX, S_AY, S_LOCK, S_P, S_PHI, S_PSI, S_R, S_TB, S_TM, S_VX,
+    S_VY, S_W1, S_X, S_Y, STABLE, U_BRAKE, U_C1, U_C2, U_D1, U_D2, U_DELTA, U_S1, U_S2, U_TCMD, V_ACK, V_ARR,
+    V_AXDRIVE, V_BMAXF, V_BMAXR, V_BTAU, V_CDF, V_CDR, V_CF, V_CGF, V_CGR, V_CR, V_DF, V_DIFF, V_DLOCK, V_DPRE,
+    V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF, V_HUR, V_IX, V_IZ, V_JF, V_JR, V_KF, V_KR, V_LF, V_LR, V_M,
+    V_MPMAX, V_MPRES, V_MREGEN, V_MS, V_MTAU, V_MTCAP, V_MUF, V_MUR, V_PRES, V_RW, V_SIDE_L, V_SIDE_R, V_TAUA,
+    VEHICLE,
 )
 from evdiff.models.plant import Plant
 from evdiff.tyre.mf61 import mf_fx_fy, mf_slip_stiffness
@@ -73,33 +75,106 @@ def pack_vehicle(vehicle, tyre) -> np.ndarray:
         "spin_inertia_front_kgm2": w.spin_inertia_front_kgm2, "spin_inertia_rear_kgm2": w.spin_inertia_rear_kgm2,
         "rolling_resistance_arm_m": w.rolling_resistance_arm_m,
         "ackermann_steering": 1.0 if vehicle.steering.mode == "ackermann" else 0.0,
-        "peak_power_W": pt.peak_power_W, "torque_cap_Nm": pt.torque_cap_Nm,
-        "motor_time_constant_s": pt.time_constant_s,
-        "regenerative": 1.0 if pt.regenerative else 0.0,
         "load_transfer_time_constant_s": s.load_transfer_time_constant_s,
         "tyre_pressure_Pa": vehicle.tyre.pressure_Pa if vehicle.tyre.pressure_Pa else tyre.inflation_pressure,
         "tyre_side_left": left, "tyre_side_right": -left,
+        **_pack_drive(pt), **_pack_brakes(vehicle.brakes),
     })
 
 
+_DIFF_TYPES = {"open": DIFF_OPEN, "locked": DIFF_LOCKED, "limited-slip": DIFF_LSD}
+
+
+def _pack_drive(pt) -> dict:
+    """The drive layout's rows: each motor slot, which wheels are driven, each axle's drive
+    and differential."""
+    out = {}
+    for m in MOTORS:
+        motor = getattr(pt.motors, m)
+        out[f"motor_{m}_present"] = 0.0 if motor is None else 1.0
+        out[f"motor_{m}_peak_power_W"] = 0.0 if motor is None else motor.peak_power_W
+        out[f"motor_{m}_torque_cap_Nm"] = 0.0 if motor is None else motor.torque_cap_Nm
+        out[f"motor_{m}_time_constant_s"] = 0.0 if motor is None else motor.time_constant_s
+        out[f"motor_{m}_regenerative"] = 1.0 if motor is not None and motor.regenerative else 0.0
+    driven = pt.driven_wheels()
+    for w in ("fl", "fr", "rr", "rl"):
+        out[f"driven_{w}"] = 1.0 if w in driven else 0.0
+    for a in AXLE_NAMES:
+        diff = getattr(pt.differentials, a)
+        if getattr(pt.motors, a) is not None:
+            out[f"axle_{a}_drive"] = AXLE_DIFF
+        elif any(w in driven for w in ({"front": ("fl", "fr"), "rear": ("rl", "rr")}[a])):
+            out[f"axle_{a}_drive"] = AXLE_WHEEL_MOTORS
+        else:
+            out[f"axle_{a}_drive"] = AXLE_UNDRIVEN
+        out[f"diff_{a}_type"] = DIFF_NONE if diff is None else _DIFF_TYPES[diff.type]
+        out[f"diff_{a}_preload_Nm"] = (diff.preload_Nm or 0.0) if diff is not None else 0.0
+        out[f"diff_{a}_locking"] = diff.locking if diff is not None else 0.0
+    return out
+
+
+def _pack_brakes(brakes) -> dict:
+    if brakes is None:  # no friction brakes: the brake demand does nothing
+        return {"brake_max_front_wheel_Nm": 0.0, "brake_max_rear_wheel_Nm": 0.0, "brake_time_constant_s": 0.0}
+    return {"brake_max_front_wheel_Nm": 0.5 * brakes.max_torque_Nm * brakes.front_bias,
+            "brake_max_rear_wheel_Nm": 0.5 * brakes.max_torque_Nm * (1.0 - brakes.front_bias),
+            "brake_time_constant_s": brakes.time_constant_s}
+
+
 @njit(inline="always")
-def motor_torque_limit(vp, omega):
-    """The largest |torque| (N m) a motor can give at wheel speed ``omega`` (rad/s): its
+def motor_speed(m, w, w0):
+    """Speed (rad/s) of motor slot ``m`` at the wheel, from the four wheel speeds stored in
+    ``w`` from index ``w0`` on: its wheel's, or the mean of its axle's (an axle motor turns
+    the differential's carrier)."""
+    if m < 4:
+        return w[w0 + m]
+    left, right = (0, 1) if m == MOT_FRONT else (3, 2)
+    return 0.5 * (w[w0 + left] + w[w0 + right])
+
+
+@njit(inline="always")
+def motor_torque_limit(vp, m, omega):
+    """The largest |torque| (N m) motor ``m`` can give at speed ``omega`` (rad/s): its
     torque cap, or its peak power over the speed, |T w| <= Pmax, whichever is smaller."""
-    cap = vp[V_TCAP]
+    cap = vp[V_MTCAP + m]
     w = abs(omega)
-    if w * cap > vp[V_PMAX]:
-        cap = vp[V_PMAX] / w
+    if w * cap > vp[V_MPMAX + m]:
+        cap = vp[V_MPMAX + m] / w
     return cap
 
 
 @njit(inline="always")
-def limit_torque(vp, t_cmd, omega):
-    """Motor limits at the wheel: :func:`motor_torque_limit`, and no negative torque if
-    the motor cannot regenerate."""
-    cap = motor_torque_limit(vp, omega)
+def drive_limit_per_wheel(vp, w, w0):
+    """The smallest drive torque (N m) a driven wheel can get from its motor at the wheel
+    speeds in ``w`` from ``w0`` on: an individual motor's limit, half an axle motor's."""
+    lim = math.inf
+    for m in range(N_MOTORS):
+        if vp[V_MPRES + m] != 0.0:
+            cap = motor_torque_limit(vp, m, motor_speed(m, w, w0))
+            lim = min(lim, cap if m < 4 else 0.5 * cap)
+    return lim
+
+
+@njit(inline="always")
+def vector_share(vp, a, front_share):
+    """The share of a yaw moment that axle ``a`` makes by a torque difference: 0 unless it
+    has a motor per wheel; all of it if it is the only such axle; else ``front_share`` for
+    the front axle and the rest for the rear (docs/controllers.md)."""
+    if vp[V_AXDRIVE + a] != AXLE_WHEEL_MOTORS:
+        return 0.0
+    other = vp[V_AXDRIVE + (1 - a)] == AXLE_WHEEL_MOTORS
+    if not other:
+        return 1.0
+    return front_share if a == 0 else 1.0 - front_share
+
+
+@njit(inline="always")
+def limit_torque(vp, m, t_cmd, omega):
+    """Motor limits: :func:`motor_torque_limit`, and no negative torque if the motor cannot
+    regenerate."""
+    cap = motor_torque_limit(vp, m, omega)
     t = min(max(t_cmd, -cap), cap)
-    if vp[V_REGEN] == 0.0 and t * omega < 0.0:
+    if vp[V_MREGEN + m] == 0.0 and t * omega < 0.0:
         t = 0.0
     return t
 
@@ -125,18 +200,22 @@ def front_steer(vp, delta):
 
 
 @njit
-def apply_steer(u, vp, delta):
-    """The steer input and the front-wheel angles (Ackermann split) with their cosines and
-    sines, which every evaluation of the held period reuses."""
+def apply_driver(u, vp, drv):
+    """The driver's command (:data:`~evdiff.models.layout.DRIVER`) into the input: the steer
+    with the front-wheel angles (Ackermann split) and their cosines and sines, which every
+    evaluation of the held period reuses, and the brake demand (0-1)."""
+    delta = drv[D_STEER]
     u[U_DELTA] = delta
     u[U_D1], u[U_C1], u[U_S1], u[U_D2], u[U_C2], u[U_S2] = front_steer(vp, delta)
+    u[U_BRAKE] = min(max(drv[D_BRAKE], 0.0), 1.0)
 
 
 @njit
 def apply_command(u, vp, cmd):
-    """The motor torque command (:data:`~evdiff.models.layout.COMMAND`) into the input."""
-    u[U_T3] = cmd[C_RR]
-    u[U_T4] = cmd[C_RL]
+    """The motor torque command (:data:`~evdiff.models.layout.COMMAND`) into the input; a
+    slot the car has no motor for asks for nothing."""
+    for m in range(N_MOTORS):
+        u[U_TCMD + m] = cmd[C_TM + m] if vp[V_MPRES + m] != 0.0 else 0.0
 
 
 @njit
@@ -235,33 +314,122 @@ def outputs(x, u, vp, tp, aux):
     aux[A_PDOT] = mx / vp[V_IX]
 
 
+@njit(inline="always")
+def _free_wheel(x, vp, aux, dx, i, t_drive, tb):
+    """Spin of wheel ``i`` on its own (E19): drive torque ``t_drive``, the tyre's Fx R, rolling
+    resistance (opposing the spin, smoothed through w = 0) and a friction brake of up to
+    ``tb`` N m against the rotation; a wheel at rest is held as long as the brake can."""
+    j = vp[V_JF] if i < 2 else vp[V_JR]
+    w = x[S_W1 + i]
+    rr = vp[V_ARR] * aux[A_FZ + i] * w / max(abs(w), 1.0)
+    n = t_drive - aux[A_FX + i] * vp[V_RW] - rr  # net torque without the brake
+    b = _brake(w, n, tb)
+    aux[A_TDRV + i] = t_drive
+    aux[A_TBRK + i] = b
+    dx[S_W1 + i] = (n + b) / j
+
+
+@njit(inline="always")
+def _brake(w, n, tb):
+    """Friction brake torque on a body spinning at ``w`` with net torque ``n`` otherwise: up
+    to ``tb`` against the rotation; at rest, what holds it (if ``tb`` can)."""
+    if w > 0.0:
+        return -tb
+    if w < 0.0:
+        return tb
+    if abs(n) <= tb:
+        return -n
+    return -tb if n > 0.0 else tb
+
+
+@njit(inline="always")
+def _locked_axle(x, vp, aux, dx, left, right, t_motor, tb_l, tb_r):
+    """The two wheels of an axle turning as one (a locked differential, or a limited-slip
+    one whose clutch sticks): one spin equation for both, inertia J_l + J_r, so their speeds
+    stay equal exactly, with no stiff coupling. Returns the torque the differential passes
+    from the right to the left wheel to keep them together."""
+    j = vp[V_JF] if left < 2 else vp[V_JR]
+    rw, arr = vp[V_RW], vp[V_ARR]
+    w = x[S_W1 + left]
+    scale = w / max(abs(w), 1.0)
+    load_l = aux[A_FX + left] * rw + arr * aux[A_FZ + left] * scale
+    load_r = aux[A_FX + right] * rw + arr * aux[A_FZ + right] * scale
+    n = t_motor - load_l - load_r
+    b = _brake(w, n, tb_l + tb_r)
+    acc = (n + b) / (2.0 * j)
+    share_l = 0.5 if tb_l + tb_r == 0.0 else tb_l / (tb_l + tb_r)
+    b_l, b_r = b * share_l, b * (1.0 - share_l)
+    t_l = j * acc + load_l - b_l  # what the left wheel must get to turn with the right one
+    aux[A_TDRV + left], aux[A_TDRV + right] = t_l, t_motor - t_l
+    aux[A_TBRK + left], aux[A_TBRK + right] = b_l, b_r
+    dx[S_W1 + left] = acc
+    dx[S_W1 + right] = acc
+    return t_l - 0.5 * t_motor
+
+
 @njit
 def derivatives(x, u, vp, tp, aux, dx):
-    """Time derivative ``dx`` of the state from :func:`outputs`' ``aux`` and the commanded
-    motor torques of ``u`` (E2, E19, E20); writes the applied torques into ``aux``."""
-    # --- motor torques at the rear wheels (E20: applied; optional first-order lag) ---
-    t3c = limit_torque(vp, u[U_T3], x[S_W3])
-    t4c = limit_torque(vp, u[U_T4], x[S_W4])
-    if vp[V_TAUM] > 0.0:
-        t3 = limit_torque(vp, x[S_T3], x[S_W3])
-        t4 = limit_torque(vp, x[S_T4], x[S_W4])
-        dx[S_T3] = (t3c - x[S_T3]) / vp[V_TAUM]
-        dx[S_T4] = (t4c - x[S_T4]) / vp[V_TAUM]
-    else:
-        t3, t4 = t3c, t4c
-        dx[S_T3] = 0.0
-        dx[S_T4] = 0.0
-    aux[A_TQ3] = t3
-    aux[A_TQ4] = t4
+    """Time derivative ``dx`` of the state from :func:`outputs`' ``aux``, the commanded motor
+    torques and the brake demand of ``u`` (E2, E19, E20): the motors (optional lag), the
+    brakes (optional lag), the wheels through the drive layout, the rigid body. Writes the
+    applied torques into ``aux``."""
+    # --- motors: applied torque within the limits (E20), optional first-order lag ---
+    for m in range(N_MOTORS):
+        if vp[V_MPRES + m] == 0.0:
+            aux[A_TQ + m] = 0.0
+            dx[S_TM + m] = 0.0
+            continue
+        w = motor_speed(m, x, S_W1)
+        tc = limit_torque(vp, m, u[U_TCMD + m], w)
+        if vp[V_MTAU + m] > 0.0:
+            t = limit_torque(vp, m, x[S_TM + m], w)
+            dx[S_TM + m] = (tc - x[S_TM + m]) / vp[V_MTAU + m]
+        else:
+            t = tc
+            dx[S_TM + m] = 0.0
+        aux[A_TQ + m] = t
 
-    # wheel spin (E19); rolling resistance opposes the spin, smoothed through w = 0
-    rw = vp[V_RW]
+    # --- friction brakes: demand x the wheel's share, optional first-order lag ---
     for i in range(4):
-        j_spin = vp[V_JF] if i < 2 else vp[V_JR]
-        w = x[S_W1 + i]
-        t_drive = t3 if i == 2 else (t4 if i == 3 else 0.0)
-        rr = vp[V_ARR] * aux[A_FZ + i] * w / max(abs(w), 1.0)
-        dx[S_W1 + i] = (t_drive - aux[A_FX + i] * rw - rr) / j_spin
+        target = u[U_BRAKE] * (vp[V_BMAXF] if i < 2 else vp[V_BMAXR])
+        if vp[V_BTAU] > 0.0:
+            dx[S_TB + i] = (target - x[S_TB + i]) / vp[V_BTAU]
+            aux[A_TBRK + i] = max(x[S_TB + i], 0.0)
+        else:
+            dx[S_TB + i] = 0.0
+            aux[A_TBRK + i] = target
+
+    # --- wheel spin (E19) through the drive layout ---
+    for a in range(2):
+        left, right = AXLE_WHEELS[a]
+        tb_l, tb_r = aux[A_TBRK + left], aux[A_TBRK + right]
+        transfer = 0.0
+        if vp[V_AXDRIVE + a] != AXLE_DIFF:  # wheel motors, or no motor: each wheel on its own
+            _free_wheel(x, vp, aux, dx, left, aux[A_TQ + left], tb_l)
+            _free_wheel(x, vp, aux, dx, right, aux[A_TQ + right], tb_r)
+        else:
+            t_motor = aux[A_TQ + 4 + a]
+            kind = vp[V_DIFF + a]
+            if kind == DIFF_LOCKED:
+                transfer = _locked_axle(x, vp, aux, dx, left, right, t_motor, tb_l, tb_r)
+            elif kind == DIFF_OPEN:
+                _free_wheel(x, vp, aux, dx, left, 0.5 * t_motor, tb_l)
+                _free_wheel(x, vp, aux, dx, right, 0.5 * t_motor, tb_r)
+            else:  # limited slip: the clutch carries up to preload + locking |T|
+                capacity = vp[V_DPRE + a] + vp[V_DLOCK + a] * abs(t_motor)
+                rigid = False
+                if x[S_LOCK + a] >= 0.5:  # stuck: locked, as long as the clutch can hold it
+                    transfer = _locked_axle(x, vp, aux, dx, left, right, t_motor, tb_l, tb_r)
+                    rigid = abs(transfer) <= capacity
+                    if not rigid:  # it cannot: it slips, passing all it can
+                        transfer = capacity if transfer > 0.0 else -capacity
+                else:  # slipping: the clutch drags the faster wheel towards the slower
+                    slip = x[S_W1 + left] - x[S_W1 + right]
+                    transfer = -capacity if slip > 0.0 else (capacity if slip < 0.0 else 0.0)
+                if not rigid:
+                    _free_wheel(x, vp, aux, dx, left, 0.5 * t_motor + transfer, tb_l)
+                    _free_wheel(x, vp, aux, dx, right, 0.5 * t_motor - transfer, tb_r)
+        aux[A_TRANSFER + a] = transfer
 
     vx, vy, r = x[S_VX], x[S_VY], x[S_R]
     ax, ay = aux[A_AX], aux[A_AY]
@@ -279,6 +447,8 @@ def derivatives(x, u, vp, tp, aux, dx):
     # accelerations seen by the load transfer, lagged (module docstring)
     dx[S_AX] = (ax - x[S_AX]) / vp[V_TAUA]
     dx[S_AY] = (ay - x[S_AY]) / vp[V_TAUA]
+    for a in range(2):  # the clutch's stick/slip mode changes only between steps (end_step)
+        dx[S_LOCK + a] = 0.0
 
 
 @njit
@@ -301,6 +471,7 @@ def measure(x, u, aux, drv, t, meas):
     meas[M_R] = x[S_R]
     meas[M_DELTA] = drv[D_STEER]
     meas[M_VX_TARGET] = drv[D_VX_TARGET]
+    meas[M_BRAKE] = drv[D_BRAKE]
     for i in range(4):
         meas[M_W1 + i] = x[S_W1 + i]
     meas[M_AX] = aux[A_AX]
@@ -310,14 +481,17 @@ def measure(x, u, aux, drv, t, meas):
 
 
 @njit
-def loss_cause(x, aux, lim, vx_target):
+def loss_cause(x, aux, lim, drv):
     """First loss-of-stability cause that holds for the state and its outputs (STABLE if
     none): a non-finite state, a speed collapse, a spin, side slip beyond the limit, a
-    locked or flared wheel."""
+    locked or flared wheel; or CAUSE_STOPPED, the car below the model's valid speed because
+    the driver braked it or asked for rest (target 0)."""
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
             return CAUSE_NONFINITE
-    vx = x[S_VX]
+    vx, vx_target = x[S_VX], drv[D_VX_TARGET]
+    if vx < V_MIN_VALID and (vx_target == 0.0 or drv[D_BRAKE] > 0.0):
+        return CAUSE_STOPPED  # the driver brought it to rest: the end of the run, not a loss
     if vx < max(lim[LIM_VX_FRAC] * vx_target, V_MIN_VALID):
         return CAUSE_SPEED
     if abs(x[S_R]) > lim[LIM_YAW]:
@@ -352,31 +526,55 @@ def spin_mode_rate(x, vp, tp, aux):
 
 
 @njit
-def end_period(x, u, vp, aux):
-    """Without a motor lag the torque states just record what was applied (E20)."""
-    if vp[V_TAUM] <= 0.0:
-        x[S_T3] = aux[A_TQ3]
-        x[S_T4] = aux[A_TQ4]
+def end_step(x, x0, u, vp, aux):
+    """After each integration step (``x0`` the state it started from), the events the
+    smooth equations cannot carry: a braked wheel (or a locked pair) that crossed zero speed
+    stops there and is held; a limited-slip clutch whose two sides met grabs (the two wheel
+    speeds become their momentum-weighted mean, the relative energy is lost in the clutch,
+    as when a real clutch locks), one that was stuck and now slips lets go. Without a motor
+    lag the torque states record what was applied (E20)."""
+    for m in range(N_MOTORS):
+        if vp[V_MPRES + m] != 0.0 and vp[V_MTAU + m] <= 0.0:
+            x[S_TM + m] = aux[A_TQ + m]
+    for a in range(2):
+        left, right = AXLE_WHEELS[a]
+        lsd = vp[V_AXDRIVE + a] == AXLE_DIFF and vp[V_DIFF + a] == DIFF_LSD
+        if lsd:
+            slip0 = x0[S_W1 + left] - x0[S_W1 + right]
+            slip = x[S_W1 + left] - x[S_W1 + right]
+            if x[S_LOCK + a] >= 0.5 and slip != 0.0:
+                x[S_LOCK + a] = 0.0
+            elif x[S_LOCK + a] < 0.5 and (slip == 0.0 or slip * slip0 < 0.0):
+                w = 0.5 * (x[S_W1 + left] + x[S_W1 + right])  # equal inertias on an axle
+                x[S_W1 + left] = w
+                x[S_W1 + right] = w
+                x[S_LOCK + a] = 1.0
+        for i in (left, right):
+            if aux[A_TBRK + i] != 0.0 and x0[S_W1 + i] * x[S_W1 + i] < 0.0:
+                x[S_W1 + i] = 0.0
 
 
-ROLL_MODEL = Plant(outputs=outputs, derivatives=derivatives, apply_steer=apply_steer,
+ROLL_MODEL = Plant(outputs=outputs, derivatives=derivatives, apply_driver=apply_driver,
                    apply_command=apply_command, measure=measure, loss_cause=loss_cause,
-                   stiffness=spin_mode_rate, end_period=end_period)
+                   stiffness=spin_mode_rate, end_step=end_step)
 """The paper's car as a :class:`~evdiff.models.plant.Plant`: the nonlinear roll model."""
 
 
 @njit
-def _motor_torque_limits(vp, omega, out):
+def _motor_torque_limits(vp, m, omega, out):
     for i in range(omega.size):
-        out[i] = motor_torque_limit(vp, omega[i])
+        out[i] = motor_torque_limit(vp, m, omega[i])
 
 
-def motor_torque_limits(vehicle, omega) -> np.ndarray:
-    """:func:`motor_torque_limit` of ``vehicle``'s motors at the wheel speeds ``omega``
-    (rad/s, any shape): the kernel the simulation uses, for analysis in Python."""
+def motor_torque_limits(vehicle, motor: str, omega) -> np.ndarray:
+    """:func:`motor_torque_limit` of ``vehicle``'s motor ``motor`` (``"rr"``, ``"rear"``, ...)
+    at its speeds ``omega`` (rad/s, any shape): the kernel the simulation uses, for analysis
+    in Python."""
+    if motor not in vehicle.powertrain.motor_names:
+        raise ValueError(f"{vehicle.name} has no motor '{motor}' (its motors: {', '.join(vehicle.powertrain.motor_names)})")
     w = np.ascontiguousarray(omega, dtype=np.float64)
     out = np.empty(w.size)
-    _motor_torque_limits(pack_vehicle(vehicle, vehicle.magic_formula()), w.ravel(), out)
+    _motor_torque_limits(pack_vehicle(vehicle, vehicle.magic_formula()), MOTORS.index(motor), w.ravel(), out)
     return out.reshape(w.shape)
 
 
@@ -408,13 +606,31 @@ def static_loads(vehicle) -> np.ndarray:
 
 
 def straight_running_state(vehicle, speed_mps: float) -> np.ndarray:
-    """Initial state: straight running at ``speed_mps``, free-rolling wheels."""
+    """Initial state: straight running at ``speed_mps``, free-rolling wheels, each motor at
+    the torque that balances the rolling resistance of the wheels it drives, so the run
+    starts in equilibrium; a limited-slip clutch stuck (the wheels turn alike)."""
     x = np.zeros(N_STATE)
     x[S_VX] = speed_mps
-    w = speed_mps / vehicle.wheels.radius_m
-    x[S_W1:S_W4 + 1] = w
-    # the torque that balances rolling resistance, so the run starts in equilibrium
-    loads = static_loads(vehicle)
-    x[S_T3] = vehicle.wheels.rolling_resistance_arm_m * loads[2]
-    x[S_T4] = vehicle.wheels.rolling_resistance_arm_m * loads[3]
+    x[S_W1:S_W1 + 4] = speed_mps / vehicle.wheels.radius_m
+    for m, torque in drive_trim(vehicle).items():
+        x[S_TM + MOTORS.index(m)] = torque
+    for a, axle in enumerate(AXLE_NAMES):
+        diff = getattr(vehicle.powertrain.differentials, axle)
+        x[S_LOCK + a] = 1.0 if diff is not None and diff.type == "limited-slip" else 0.0
     return x
+
+
+def drive_trim(vehicle) -> dict[str, float]:
+    """Torque of each motor (N m) that balances the rolling resistance Fz a of the wheels it
+    drives at static load."""
+    loads = dict(zip(("fl", "fr", "rr", "rl"), static_loads(vehicle)))
+    arm = vehicle.wheels.rolling_resistance_arm_m
+    axles = {"front": ("fl", "fr"), "rear": ("rl", "rr")}
+    return {m: sum(arm * loads[w] for w in axles.get(m, (m,))) for m in vehicle.powertrain.motor_names}
+
+
+def trim_torque_per_wheel(vehicle) -> float:
+    """The mean drive torque per driven wheel of :func:`drive_trim` (what a speed unit's
+    integrator starts from)."""
+    trim = drive_trim(vehicle)
+    return sum(trim.values()) / len(vehicle.powertrain.driven_wheels())

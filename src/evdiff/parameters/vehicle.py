@@ -102,13 +102,136 @@ class Steering(_Section):
         description="'single': both fronts at delta; 'ackermann': left/right from cot(delta) = (cot d1 + cot d2)/2")
 
 
-class Powertrain(_Section):
-    """One motor per rear wheel; torques and limits at the wheel."""
+class Motor(_Section):
+    """One traction motor; torques and limits at the wheel (an axle motor's at the axle:
+    both wheels together, before its differential)."""
 
-    peak_power_W: float = Field(gt=0, description="peak power of each motor (Table 1)")
-    torque_cap_Nm: float = Field(gt=0, description="wheel torque cap of each motor")
+    peak_power_W: float = Field(gt=0, description="peak power")
+    torque_cap_Nm: float = Field(gt=0, description="torque cap at the wheel (an axle motor: at the axle)")
     time_constant_s: float = Field(ge=0, description="first-order torque lag; 0 = torque applied (E20)")
-    regenerative: bool = Field(description="motors may brake (negative torque) electrically")
+    regenerative: bool = Field(description="the motor may brake (negative torque) electrically")
+
+
+class Motors(_Section):
+    """Which motors the car has: one per wheel (fl, fr, rr, rl), or one per axle (front,
+    rear) through that axle's differential. An axle has both of its wheel motors, its axle
+    motor, or none."""
+
+    fl: Motor | None = None
+    fr: Motor | None = None
+    rr: Motor | None = None
+    rl: Motor | None = None
+    front: Motor | None = None
+    rear: Motor | None = None
+
+
+class Differential(_Section):
+    """The differential between an axle motor and its two wheels, modelled on the two
+    wheel spins (docs/model.md section 3): ``open`` (equal torques), ``locked`` (a spool:
+    one spin for both wheels), ``limited-slip`` (a clutch pack that carries up to
+    ``preload_Nm + locking_coefficient |T_motor|`` between the wheels; give the locking
+    coefficient or the torque-bias ratio TBR, c = (TBR - 1)/(TBR + 1))."""
+
+    type: Literal["open", "locked", "limited-slip"]
+    preload_Nm: float | None = Field(default=None, ge=0, description="clutch torque with no drive torque (limited-slip)")
+    locking_coefficient: float | None = Field(default=None, ge=0, lt=1,
+                                              description="clutch torque per N m of drive torque (limited-slip)")
+    torque_bias_ratio: float | None = Field(default=None, ge=1, le=20,
+                                            description="largest ratio of the two wheel torques (limited-slip)")
+
+    @model_validator(mode="after")
+    def _parameters(self):
+        lsd = ("preload_Nm", "locking_coefficient", "torque_bias_ratio")
+        if self.type != "limited-slip":
+            given = [n for n in lsd if getattr(self, n) is not None]
+            if given:
+                raise ValueError(f"{', '.join(given)} belong to a limited-slip differential, not an {self.type} one")
+            return self
+        if (self.locking_coefficient is None) == (self.torque_bias_ratio is None):
+            raise ValueError("a limited-slip differential needs one of locking_coefficient or torque_bias_ratio")
+        return self
+
+    @property
+    def locking(self) -> float:
+        """The locking coefficient c (0 for an open or locked differential)."""
+        if self.torque_bias_ratio is not None:
+            return (self.torque_bias_ratio - 1.0) / (self.torque_bias_ratio + 1.0)
+        return self.locking_coefficient or 0.0
+
+
+class Differentials(_Section):
+    front: Differential | None = None
+    rear: Differential | None = None
+
+
+AXLES = {"front": ("fl", "fr"), "rear": ("rl", "rr")}
+"""The wheels of each axle, (left, right)."""
+
+
+class Powertrain(_Section):
+    """The drive layout as data: the motors and the differentials of axle motors.
+
+    A file may still give one motor's values at the top of the section (``peak_power_W``,
+    ``torque_cap_Nm``, ``time_constant_s``, ``regenerative``): that is the paper's layout,
+    one such motor per rear wheel."""
+
+    motors: Motors
+    differentials: Differentials = Field(default_factory=Differentials)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _paper_layout(cls, data):
+        flat = ("peak_power_W", "torque_cap_Nm", "time_constant_s", "regenerative")
+        if isinstance(data, dict) and "motors" not in data and any(k in data for k in flat):
+            motor = {k: data[k] for k in flat if k in data}
+            rest = {k: v for k, v in data.items() if k not in flat}
+            return {**rest, "motors": {"rr": motor, "rl": motor}}
+        return data
+
+    @model_validator(mode="after")
+    def _layout(self):
+        present = self.motor_names
+        if not present:
+            raise ValueError("the car has no motor: give motors.rr and motors.rl, motors.rear, ... (a driven wheel)")
+        for axle, (left, right) in AXLES.items():
+            axle_motor = getattr(self.motors, axle) is not None
+            wheel_motors = [w for w in (left, right) if getattr(self.motors, w) is not None]
+            diff = getattr(self.differentials, axle)
+            if axle_motor and wheel_motors:
+                raise ValueError(f"the {axle} axle has a motor of its own and motors at {', '.join(wheel_motors)}: "
+                                 "give one or the other")
+            if len(wheel_motors) == 1:
+                raise ValueError(f"the {axle} axle has a motor at {wheel_motors[0]} only: give both "
+                                 f"motors.{left} and motors.{right}, or one motors.{axle} through a differential")
+            if axle_motor and diff is None:
+                raise ValueError(f"motors.{axle} drives the {axle} axle through a differential: give "
+                                 f"differentials.{axle} (type open, locked or limited-slip)")
+            if diff is not None and not axle_motor:
+                raise ValueError(f"differentials.{axle} has no motor to drive it: give motors.{axle}, or remove "
+                                 "the differential")
+        return self
+
+    @property
+    def motor_names(self) -> tuple[str, ...]:
+        """The motors the car has, in the order of :data:`evdiff.models.layout.MOTORS`."""
+        return tuple(m for m in ("fl", "fr", "rr", "rl", "front", "rear") if getattr(self.motors, m) is not None)
+
+    def driven_wheels(self) -> tuple[str, ...]:
+        """The wheels a motor drives, in wheel order (fl, fr, rr, rl)."""
+        driven = set()
+        for name in self.motor_names:
+            driven |= set(AXLES.get(name, (name,)))
+        return tuple(w for w in ("fl", "fr", "rr", "rl") if w in driven)
+
+
+class Brakes(_Section):
+    """Friction brakes on the four wheels (not in the paper): the driver's brake demand
+    (0-1) times ``max_torque_Nm``, shared front/rear by ``front_bias`` and equally between
+    the wheels of an axle, through a first-order lag."""
+
+    max_torque_Nm: float = Field(gt=0, le=1e5, description="brake torque of the four wheels together at full demand")
+    front_bias: float = Field(ge=0, le=1, description="the front axle's share of the brake torque")
+    time_constant_s: float = Field(ge=0, le=1, description="first-order lag of the brake torque; 0 = applied")
 
 
 class Tyre(_Section):
@@ -158,6 +281,7 @@ class Vehicle(_Section):
     wheels: Wheels
     steering: Steering
     powertrain: Powertrain
+    brakes: Brakes | None = Field(default=None, description="friction brakes; none: the brake demand has no effect")
     tyre: Tyre
     controllers: Any = Field(description="controller settings: sample_time_s and one section per controller")
     base_dir: str | None = Field(default=None, description="folder relative tyre paths are taken from (set by the loader)")

@@ -17,20 +17,63 @@ speed, so the paper's 10 s of straight running shrink to ``onset_s`` (1 s by def
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from evdiff._yamlfile import problem, read_yaml
 from evdiff.errors import ScenarioError
-from evdiff.scenarios import kernels as K
+from evdiff.drivers import driver as driver_module
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 
 
+class _Profile(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    times_s: tuple[float, ...] = Field(min_length=2, max_length=10_000, description="strictly increasing times")
+
+    @model_validator(mode="after")
+    def _times(self):
+        if any(not np.isfinite(t) for t in self.times_s) or np.any(np.diff(self.times_s) <= 0):
+            raise ValueError("times_s must be finite and strictly increasing")
+        values = getattr(self, self._values)
+        if len(values) != len(self.times_s):
+            raise ValueError(f"{self._values} needs one value per time ({len(self.times_s)})")
+        return self
+
+
+class SpeedProfile(_Profile):
+    """The target speed over time, linear between the points and held beyond them:
+    accelerate, coast down, or brake to rest (0 m/s; the run then ends 'stopped')."""
+
+    _values: ClassVar[str] = "speed_mps"
+    speed_mps: tuple[float, ...] = Field(description="target speed at each time, m/s (0-100)")
+
+    @model_validator(mode="after")
+    def _speeds(self):
+        if any(not (0.0 <= v <= 100.0) for v in self.speed_mps):
+            raise ValueError("speed_mps must be between 0 and 100 m/s")
+        return self
+
+
+class BrakeProfile(_Profile):
+    """The friction brake demand over time (0 off to 1 full), linear between the points."""
+
+    _values: ClassVar[str] = "demand"
+    demand: tuple[float, ...] = Field(description="brake demand at each time, 0-1")
+
+    @model_validator(mode="after")
+    def _demand(self):
+        if any(not (0.0 <= v <= 1.0) for v in self.demand):
+            raise ValueError("demand must be between 0 and 1")
+        return self
+
+
 class Scenario(BaseModel):
-    """One test: steering, speed, duration and the metric window."""
+    """One test: steering, speed (and braking), duration, the metric window, and the driver
+    that carries it out."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -45,6 +88,9 @@ class Scenario(BaseModel):
     window_s: float | None = Field(default=None, gt=0, description="metric window after the onset; default 5 s for a step, 6 s for a sine")
     times_s: list[float] | None = None
     steer_rad: list[float] | None = None
+    speed_profile: SpeedProfile | None = Field(default=None, description="target speed over time (default: speed_mps)")
+    brake_profile: BrakeProfile | None = Field(default=None, description="friction brake demand over time (default: none)")
+    driver: str = Field(default="open-loop", description="who carries the scenario out (evdiff.drivers)")
 
     @model_validator(mode="after")
     def _check(self):
@@ -55,6 +101,7 @@ class Scenario(BaseModel):
                 raise ValueError("times_s must have at least two strictly increasing values")
         elif self.times_s is not None or self.steer_rad is not None:
             raise ValueError("times_s/steer_rad belong to a 'table' scenario only")
+        driver_module(self.driver)  # a driver that exists
         if abs(self.amplitude_rad) >= 0.6:
             raise ValueError(f"amplitude_rad = {self.amplitude_rad} rad is beyond any road-wheel steer angle (|delta| < 0.6 rad)")
         return self
@@ -79,18 +126,21 @@ class Scenario(BaseModel):
         return self.duration_s if self.duration_s is not None else self.window[1]
 
     def packed(self) -> np.ndarray:
-        """The float64 vector the compiled driver reads (:data:`~evdiff.scenarios.kernels.PARAMS`)."""
-        table = np.column_stack([self.times_s, self.steer_rad]) if self.kind == "table" else None
-        return K.PARAMS.pack({"kind": K.KINDS.index(self.kind), "amplitude_rad": self.amplitude_rad,
-                              "onset_s": self.onset_s, "ramp_s": self.ramp_s, "frequency_Hz": self.frequency_Hz,
-                              "speed_mps": self.speed_mps}, table)
+        """The float64 vector the compiled driver reads (its module's ``PARAMS``)."""
+        return driver_module(self.driver).pack(self)
+
+    @property
+    def drive(self):
+        """The compiled driver kernel ``drive(dp, x, t, drv)``."""
+        return driver_module(self.driver).drive
 
     def steer(self, t):
         """Steer angle (rad) at time(s) ``t``."""
+        steer_angle = driver_module(self.driver).steer_angle
         sp = self.packed()
         if np.ndim(t) == 0:
-            return K.steer_angle(sp, float(t))
-        return np.array([K.steer_angle(sp, float(ti)) for ti in np.ravel(t)]).reshape(np.shape(t))
+            return steer_angle(sp, float(t))
+        return np.array([steer_angle(sp, float(ti)) for ti in np.ravel(t)]).reshape(np.shape(t))
 
 
 def step(amplitude_rad: float, speed_mps: float = 15.0, onset_s: float = 1.0, ramp_s: float = 0.0, **kw) -> Scenario:

@@ -45,7 +45,7 @@ import numpy as np
 from evdiff._jit import njit
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import (
-    CAUSE_COMMAND, CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, D_STEER, D_VX_TARGET, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
+    CAUSE_COMMAND, CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
     LOG, MEASUREMENT, N_AUX, N_INPUT, STABLE, STATE, STATUS, ST_CAUSE, ST_ROWS, ST_STEPS, ST_T_LOSS, AUX,
 )
 
@@ -92,8 +92,8 @@ def stepper(plant, driver):
     """The compiled ``(begin, finish, advance)`` of one sample for ``plant`` (a
     :class:`~evdiff.models.plant.Plant`) and ``driver`` (``driver(dp, x, t, drv)``)."""
     outputs, derivatives = plant.outputs, plant.derivatives
-    apply_steer, apply_command, measure = plant.apply_steer, plant.apply_command, plant.measure
-    loss_cause, stiffness, end_period = plant.loss_cause, plant.stiffness, plant.end_period
+    apply_driver, apply_command, measure = plant.apply_driver, plant.apply_command, plant.measure
+    loss_cause, stiffness, end_step = plant.loss_cause, plant.stiffness, plant.end_step
 
     @njit
     def rhs(x, u, vp, tp, aux, dx):
@@ -103,16 +103,19 @@ def stepper(plant, driver):
     @njit
     def rk_step(x, u, vp, tp, aux, k1, work, h, order):
         """One explicit Runge-Kutta step of ``h`` s in place from the derivative ``k1`` at
-        ``x``: ``order`` 4 is the classical RK4, 2 Heun's method. ``work`` holds k2, k3,
-        k4 and the stage state."""
-        k2, k3, k4, xt = work[0], work[1], work[2], work[3]
+        ``x``: ``order`` 4 is the classical RK4, 2 Heun's method; then the plant's events.
+        ``work`` holds k2, k3, k4, the stage state and the state the step started from."""
+        k2, k3, k4, xt, x0 = work[0], work[1], work[2], work[3], work[4]
         n = x.shape[0]
+        for i in range(n):
+            x0[i] = x[i]
         if order == 2:
             for i in range(n):
                 xt[i] = x[i] + h * k1[i]
             rhs(xt, u, vp, tp, aux, k2)
             for i in range(n):
                 x[i] += 0.5 * h * (k1[i] + k2[i])
+            end_step(x, x0, u, vp, aux)
             return
         for i in range(n):
             xt[i] = x[i] + 0.5 * h * k1[i]
@@ -125,6 +128,7 @@ def stepper(plant, driver):
         rhs(xt, u, vp, tp, aux, k4)
         for i in range(n):
             x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        end_step(x, x0, u, vp, aux)
 
     # begin and finish are inlined where they are called (numba IR): the compiled loop around
     # them measured ~5 % faster than with two calls per sample (benchmarks/compare_revisions.py)
@@ -135,9 +139,9 @@ def stepper(plant, driver):
         not finite) and ``status`` says why it ended."""
         t = k * cfg[CF_TS]
         driver(dp, x, t, drv)
-        apply_steer(u, vp, drv[D_STEER])
+        apply_driver(u, vp, drv)
         outputs(x, u, vp, tp, aux)
-        cause = loss_cause(x, aux, lim, drv[D_VX_TARGET])
+        cause = loss_cause(x, aux, lim, drv)
         if cause == STABLE and k < cfg[CF_SAMPLES]:
             measure(x, u, aux, drv, t, meas)
             return True
@@ -176,7 +180,6 @@ def stepper(plant, driver):
             if j > 0:
                 rhs(x, u, vp, tp, aux, dx)
             rk_step(x, u, vp, tp, aux, dx, work, h, order)
-        end_period(x, u, vp, aux)
         status[ST_STEPS] += n
         return True
 
@@ -220,7 +223,7 @@ class Workspace:
         self.u = INPUT.zeros()
         self.aux = AUX.zeros()
         self.dx = STATE.zeros()
-        self.work = np.zeros((4, STATE.size))
+        self.work = np.zeros((5, STATE.size))
         self.drv = DRIVER.zeros()
         self.meas = MEASUREMENT.zeros()
         self.cmd = COMMAND.zeros()

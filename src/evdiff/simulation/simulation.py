@@ -19,9 +19,10 @@ from evdiff.controllers.base import BuiltinController, Measurement
 from evdiff.controllers.registry import make_controller
 from evdiff.errors import EvdiffInputError
 from evdiff.models import vehicle as V
-from evdiff.models.layout import CAUSE_COMMAND, CAUSE_NAMES, COMMAND, LIMITS, S_T3, STABLE, ST_CAUSE, ST_STEPS, ST_T_LOSS
+from evdiff.models.layout import (
+    CAUSE_COMMAND, CAUSE_NAMES, COMMAND, LIMITS, NORMAL_ENDS, ST_CAUSE, ST_STEPS, ST_T_LOSS,
+)
 from evdiff.parameters.vehicle import Vehicle, load_vehicle
-from evdiff.scenarios.kernels import drive
 from evdiff.scenarios.scenario import Scenario, load_scenario
 from evdiff.simulation.loop import SETTINGS, Stepper, Workspace, run_compiled
 from evdiff.solution import Solution
@@ -60,24 +61,28 @@ class StabilityLimits:
 PLANT = V.ROLL_MODEL
 
 
-_MOTORS = tuple(enumerate(COMMAND.names))
+def motor_commands(vehicle) -> tuple[tuple[int, str], ...]:
+    """(index in :data:`~evdiff.models.layout.COMMAND`, name) of each motor the car has: the
+    torques a controller returns by name."""
+    return tuple((COMMAND[f"torque_{m}_Nm"], f"torque_{m}_Nm") for m in vehicle.powertrain.motor_names)
 
 
-def command_vector(torques, controller_name: str, t: float, out: np.ndarray) -> None:
+def command_vector(torques, controller_name: str, t: float, out: np.ndarray, motors) -> None:
     """A Python controller's torques by name into the command vector ``out``: anything but
-    a mapping of every motor's torque is refused, naming the sample (the loop itself
-    refuses a non-finite torque, at no cost per sample)."""
+    a mapping of every motor's torque (``motors``, from :func:`motor_commands`) is refused,
+    naming the sample (the loop itself refuses a non-finite torque, at no cost per sample)."""
     try:
-        for i, name in _MOTORS:
+        for i, name in motors:
             out[i] = torques[name]
-        if len(torques) == len(_MOTORS):
+        if len(torques) == len(motors):
             return
     except (KeyError, TypeError, IndexError, ValueError):
         pass
-    wanted = ", ".join(f"'{n}': ..." for _, n in _MOTORS)
+    names = [n for _, n in motors]
+    wanted = ", ".join(f"'{n}': ..." for n in names)
     raise EvdiffInputError(
         f"controller {controller_name} returned {torques!r} at t = {t:.3f} s; step() returns the torque of each "
-        f"motor by name, {{{wanted}}} (N m at the wheel; this car's motors are {', '.join(COMMAND.names)})")
+        f"motor by name, {{{wanted}}} (N m at the wheel; this car's motors are {', '.join(names)})")
 
 
 class Simulation:
@@ -136,6 +141,8 @@ class Simulation:
         self.vp = V.pack_vehicle(self.vehicle, self.tyre)
         self.tp = self.tyre.params
         builtin = isinstance(self.controller, BuiltinController)
+        if builtin:
+            self.controller.check_vehicle(self.vehicle)  # before anything runs: a layout it cannot drive
         self.compiled = builtin if compiled is None else bool(compiled)
         if self.compiled and not builtin:
             raise ValueError("only the built-in controllers run in the compiled loop")
@@ -165,8 +172,8 @@ class Simulation:
 
     def stepper(self, ws: Workspace) -> Stepper:
         """This run sample by sample (see :class:`~evdiff.simulation.loop.Stepper`)."""
-        return Stepper(PLANT, drive, ws, self.vp, self.tp, self.scenario.packed(), self.limits.packed(),
-                       self.settings())
+        return Stepper(PLANT, self.scenario.drive, ws, self.vp, self.tp, self.scenario.packed(),
+                       self.limits.packed(), self.settings())
 
     def solve(self) -> Solution:
         """Run the scenario; returns a :class:`~evdiff.solution.Solution`."""
@@ -174,11 +181,11 @@ class Simulation:
             raise ValueError("this Simulation has no controller: step it with .stepper(), or give one")
         t0 = time.perf_counter()
         ws = self.workspace()
-        trim = float(ws.x[S_T3])
+        trim = V.trim_torque_per_wheel(self.vehicle)
         self.controller.reset(vehicle=self.vehicle, sample_time_s=self.ts, trim_torque_Nm=trim)
         if self.compiled:
             c = self.controller
-            run_compiled(PLANT, drive, c.kernel, ws, self.vp, self.tp, self.scenario.packed(), c.cp, c.cs,
+            run_compiled(PLANT, self.scenario.drive, c.kernel, ws, self.vp, self.tp, self.scenario.packed(), c.cp, c.cs,
                          self.limits.packed(), self.settings())
         else:
             self._python_loop(ws)
@@ -189,9 +196,10 @@ class Simulation:
         stepper = self.stepper(ws)
         meas = Measurement(ws.meas)
         step, name, cmd = self.controller.step, self.controller_name, ws.cmd
+        motors = motor_commands(self.vehicle)
         running = stepper.begin()
         while running:
-            command_vector(step(meas), name, stepper.t, cmd)
+            command_vector(step(meas), name, stepper.t, cmd, motors)
             running = stepper.advance()
         if int(ws.status[ST_CAUSE]) == CAUSE_COMMAND:
             bad = {n: float(v) for n, v in zip(COMMAND.names, cmd) if not math.isfinite(v)}
@@ -200,12 +208,13 @@ class Simulation:
 
     def solution(self, ws: Workspace, wall_time_s: float = 0.0) -> Solution:
         """The :class:`~evdiff.solution.Solution` of a workspace this simulation ran."""
-        cause = int(ws.status[ST_CAUSE])
+        cause = CAUSE_NAMES[int(ws.status[ST_CAUSE])]
         return Solution(
-            log=ws.rows, wheelbase_m=self.vehicle.wheelbase_m, cause=CAUSE_NAMES[cause],
-            t_loss_s=None if cause == STABLE else float(ws.status[ST_T_LOSS]), controller=self.controller_name,
+            log=ws.rows, wheelbase_m=self.vehicle.wheelbase_m, cause=cause,
+            t_loss_s=None if cause in NORMAL_ENDS else float(ws.status[ST_T_LOSS]), controller=self.controller_name,
             scenario=self.scenario, vehicle_name=self.vehicle.name, rk4_steps=int(ws.status[ST_STEPS]),
             wall_time_s=wall_time_s,
+            motors=self.vehicle.powertrain.motor_names, driven=self.vehicle.powertrain.driven_wheels(),
             meta={"sample_time_s": self.ts, "max_step_s": self.h_max, "compiled": self.compiled,
                   "method": self.method})
 

@@ -8,7 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
-from evdiff.models.layout import LOG
+from evdiff.models.layout import AXLE_NAMES, LOG, MOTORS, NORMAL_ENDS
+
+_AXLE_WHEELS = {"front": ("fl", "fr"), "rear": ("rl", "rr")}  # (left, right)
+_WHEEL_NUMBER = {"fl": 1, "fr": 2, "rr": 3, "rl": 4}
 
 
 def _signal_table():
@@ -19,9 +22,18 @@ def _signal_table():
 
 SIGNALS = _signal_table()
 DERIVED_UNITS = {
-    "side_slip_rad": "rad", "yaw_rate_target_radps": "rad/s", "power_rr_W": "W", "power_rl_W": "W",
+    "side_slip_rad": "rad", "yaw_rate_target_radps": "rad/s", **{f"power_{m}_W": "W" for m in MOTORS},
+    **{f"motor_speed_{m}_radps": "rad/s" for m in MOTORS},
     "inner_wheel": "-", "slip_ratio_inner": "-", "fx_inner_N": "N",
 }
+
+
+def _motor_signals(m: str) -> set[str]:
+    return {f"torque_{m}_Nm", f"torque_cmd_{m}_Nm", f"torque_{m}_state_Nm", f"power_{m}_W", f"motor_speed_{m}_radps"}
+
+
+def _axle_signals(a: str) -> set[str]:
+    return {f"diff_{a}_transfer_Nm", f"diff_{a}_locked"}
 
 
 @dataclass
@@ -29,7 +41,9 @@ class Solution:
     """Signals of one run, indexed by name: ``sol["side_slip_rad"]`` (numpy array).
 
     ``stable`` is False when the run lost stability; then ``cause`` says how and
-    ``t_loss_s`` when, and the signals end there.
+    ``t_loss_s`` when, and the signals end there (a run the driver brought to rest ends
+    ``"stopped"``, and is stable). ``motors`` are the car's motors (their torque and power
+    signals are listed; the other slots' are not), ``driven`` its driven wheels.
     """
 
     log: np.ndarray
@@ -41,20 +55,35 @@ class Solution:
     vehicle_name: str = ""
     rk4_steps: int = 0
     wall_time_s: float = 0.0
+    motors: tuple = ("rr", "rl")
+    driven: tuple = ("rr", "rl")
     meta: dict = field(default_factory=dict)
 
     @property
     def stable(self) -> bool:
-        return self.cause == "stable"
+        return self.cause in NORMAL_ENDS
 
     @property
     def names(self) -> list[str]:
-        return list(SIGNALS) + list(DERIVED_UNITS)
+        hidden = set()
+        for m in MOTORS:
+            if m not in self.motors:
+                hidden |= _motor_signals(m)
+        for a in AXLE_NAMES:
+            if a not in self.motors:
+                hidden |= _axle_signals(a)
+        return [n for n in (*SIGNALS, *DERIVED_UNITS) if n not in hidden]
 
     def unit(self, name: str) -> str:
         if name in SIGNALS:
             return SIGNALS[name][1]
         return DERIVED_UNITS[name]
+
+    @property
+    def inner_axle(self) -> str:
+        """The driven axle whose inner wheel the '_inner' signals follow: the rear if it is
+        driven (the paper's), else the front."""
+        return "rear" if any(w in self.driven for w in ("rl", "rr")) else "front"
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name in SIGNALS:
@@ -63,16 +92,22 @@ class Solution:
             return np.arctan2(self["vy_mps"], self["vx_mps"])
         if name == "yaw_rate_target_radps":  # neutral-steer r* = vx delta / l (E36)
             return self["vx_mps"] * self["steer_rad"] / self.wheelbase_m
-        if name == "power_rr_W":  # motor mechanical power, > 0 drawn, < 0 regenerated
-            return self["torque_rr_Nm"] * self["wheel_speed_rr_radps"]
-        if name == "power_rl_W":
-            return self["torque_rl_Nm"] * self["wheel_speed_rl_radps"]
-        if name == "inner_wheel":  # inner driven wheel: rear-left in a left turn (delta >= 0)
-            return np.where(self["steer_rad"] >= 0, 4, 3)
+        if name.startswith("motor_speed_") and name.endswith("_radps") and name[12:-6] in MOTORS:
+            # a wheel motor turns with its wheel, an axle motor with its differential's carrier (the mean)
+            wheels = _AXLE_WHEELS.get(name[12:-6], (name[12:-6],))
+            return sum(self[f"wheel_speed_{w}_radps"] for w in wheels) / len(wheels)
+        if name.startswith("power_") and name.endswith("_W") and name[6:-2] in MOTORS:
+            # motor mechanical power, > 0 drawn, < 0 regenerated
+            m = name[6:-2]
+            return self[f"torque_{m}_Nm"] * self[f"motor_speed_{m}_radps"]
+        left, right = _AXLE_WHEELS[self.inner_axle]
+        left_turn = self["steer_rad"] >= 0  # the inner wheel of a left turn is the left one
+        if name == "inner_wheel":
+            return np.where(left_turn, _WHEEL_NUMBER[left], _WHEEL_NUMBER[right])
         if name == "slip_ratio_inner":
-            return np.where(self["steer_rad"] >= 0, self["slip_ratio_rl"], self["slip_ratio_rr"])
+            return np.where(left_turn, self[f"slip_ratio_{left}"], self[f"slip_ratio_{right}"])
         if name == "fx_inner_N":
-            return np.where(self["steer_rad"] >= 0, self["fx_rl_N"], self["fx_rr_N"])
+            return np.where(left_turn, self[f"fx_{left}_N"], self[f"fx_{right}_N"])
         raise KeyError(f"no signal '{name}' (signals: {', '.join(self.names)})")
 
     def __len__(self) -> int:
@@ -85,7 +120,7 @@ class Solution:
     def final(self) -> dict:
         """The last logged values of the main signals."""
         keys = ("time_s", "side_slip_rad", "yaw_rate_radps", "yaw_rate_target_radps", "vx_mps", "vy_mps",
-                "roll_rad", "torque_rl_Nm", "torque_rr_Nm", "slip_ratio_rl", "slip_ratio_rr")
+                "roll_rad", *(f"torque_{m}_Nm" for m in self.motors), *(f"slip_ratio_{w}" for w in self.driven))
         short = {"side_slip_rad": "beta", "yaw_rate_radps": "yaw_rate", "yaw_rate_target_radps": "yaw_rate_target",
                  "vx_mps": "vx", "vy_mps": "vy", "roll_rad": "roll", "time_s": "t"}
         return {short.get(k, k): float(self[k][-1]) for k in keys} if len(self) else {}

@@ -43,10 +43,22 @@ steering:
   mode: ackermann  # the paper's single delta is the cot-average of the two front angles (docs/model.md section 2); left/right follow from 100 % Ackermann geometry
 
 powertrain:
-  peak_power_W: 30000.0   # Table 1 (each motor)
-  torque_cap_Nm: 500.0    # not given: wheel torque of a 30 kW motor whose constant-power corner lies at 60 rad/s (13 m/s), just below the 15 m/s test speed, so the tests run on the power limit (436 N m at 15 m/s)
-  time_constant_s: 0.0    # the paper treats motor torque as applied (E20); set e.g. 0.01 s for a first-order inverter/motor lag
-  regenerative: true      # the paper brakes the inner wheel electrically (section 5)
+  motors:                   # Table 1: one motor per rear wheel (the paper's electronic differential)
+    rr:
+      peak_power_W: 30000.0   # Table 1 (each motor)
+      torque_cap_Nm: 500.0    # not given: wheel torque of a 30 kW motor whose constant-power corner lies at 60 rad/s (13 m/s), just below the 15 m/s test speed, so the tests run on the power limit (436 N m at 15 m/s)
+      time_constant_s: 0.0    # the paper treats motor torque as applied (E20); set e.g. 0.01 s for a first-order inverter/motor lag
+      regenerative: true      # the paper brakes the inner wheel electrically (section 5)
+    rl:
+      peak_power_W: 30000.0   # Table 1 (each motor)
+      torque_cap_Nm: 500.0    # as the right-rear motor
+      time_constant_s: 0.0    # as the right-rear motor
+      regenerative: true      # as the right-rear motor
+
+brakes:                     # not in the paper (its tests hold speed); for braking manoeuvres
+  max_torque_Nm: 2000.0     # not given: the four wheels together at full pedal; enough to lock every wheel on the rig-grip tyre (mu ~2.5 x 318 kg x 9.81 x 0.218 m ~ 1700 N m), as a race car's brakes are sized to
+  front_bias: 0.65          # not given: a little above the front's 49 % static share, for the weight transfer of a 1.5-2 g stop (h/l = 0.18); FSAE cars run 60-70 %
+  time_constant_s: 0.05     # not given: hydraulic brake build-up of ~0.1-0.15 s to 90 %, a usual pedal-to-caliper figure
 
 tyre:
   file: FSAE_Defaults_PKX2_0.tir  # not given (the paper's TTC fit is not public): MFeval's FSAE_Defaults.tir with PKX2 = 0, because with -80 the slip stiffness turns negative above 1625 N, which a loaded rear wheel reaches
