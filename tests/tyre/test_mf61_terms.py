@@ -350,7 +350,7 @@ def test_effective_radius_formula(mf61):
 def test_zero_and_negative_load_give_zero(mf61):
     for fz in (0.0, -100.0):
         assert mf61.steady_state(fz, 0.2, 0.1, 0.05) == (0.0, 0.0, 0.0)
-        assert mf_fx_fy(mf61.params, fz, 0.2, 0.1, 0.05, VX, 260000.0, 1.0) == (0.0, 0.0)
+        assert mf_fx_fy(mf61.params, fz, 0.2, 0.1, 0.05, VX, 260000.0, 1.0, 1.0) == (0.0, 0.0)
         assert mf61.slip_stiffness(fz) == 0.0
         assert mf61.cornering_stiffness(fz) == 0.0
         assert mf61.peak_friction(fz) == (0.0, 0.0)
@@ -394,7 +394,7 @@ def test_fx_fy_kernel_equals_full_kernel(mf61):
         args = (
             rng.uniform(0, 9000), rng.uniform(-1, 1), rng.uniform(-0.6, 0.6),
             rng.uniform(-0.1, 0.1), rng.uniform(-2, 30), rng.uniform(2e5, 3e5),
-            float(rng.choice([-1.0, 1.0])),
+            float(rng.choice([-1.0, 1.0])), rng.uniform(0.1, 3.0),
         )  # fmt: skip
         fx, fy = mf_fx_fy(p, *args)
         fx3, fy3, _ = mf_fx_fy_mz(p, *args)

@@ -84,8 +84,8 @@ def test_forces_and_moment_match_mfeval(row):
 def test_hot_loop_kernel_gives_the_same_fx_fy(row):
     m = tyre_for(row["variant"])
     fz, kappa, alpha, gamma, vx, pressure = _inputs(row)
-    fx, fy = mf_fx_fy(m.params, fz, kappa, alpha, gamma, vx, pressure, 1.0)
-    fx3, fy3, _ = mf_fx_fy_mz(m.params, fz, kappa, alpha, gamma, vx, pressure, 1.0)
+    fx, fy = mf_fx_fy(m.params, fz, kappa, alpha, gamma, vx, pressure, 1.0, 1.0)
+    fx3, fy3, _ = mf_fx_fy_mz(m.params, fz, kappa, alpha, gamma, vx, pressure, 1.0, 1.0)
     assert (fx, fy) == (fx3, fy3)
     # the caller's "default pressure" is p[I_INFLPRES]
     assert m.params[I_INFLPRES] == pressure

@@ -51,10 +51,10 @@ in the stiffness factors B = K / (C D) (4.E16, 4.E26). Every other factor may be
 
 
 @njit
-def _loop_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side, fx, fy, mz):
+def _loop_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side, mu, fx, fy, mz):
     for i in range(fz.size):
         fx[i], fy[i], mz[i] = mf_fx_fy_mz(
-            p, fz[i], kappa[i], alpha[i], gamma[i], vx[i], pressure[i], side[i]
+            p, fz[i], kappa[i], alpha[i], gamma[i], vx[i], pressure[i], side[i], mu[i]
         )
 
 
@@ -221,7 +221,7 @@ class MagicFormula:
     def _pressure(self, pressure):
         return self.inflation_pressure if pressure is None else pressure
 
-    def steady_state(self, fz, kappa, alpha, gamma=0.0, vx=15.0, pressure=None, side=+1):
+    def steady_state(self, fz, kappa, alpha, gamma=0.0, vx=15.0, pressure=None, side=+1, mu=1.0):
         """Steady-state combined-slip forces and aligning moment.
 
         Parameters
@@ -240,19 +240,31 @@ class MagicFormula:
             Inflation pressure, Pa; default INFLPRES of the file.
         side : {+1, -1} or array_like, default +1
             +1 as measured, -1 mirrored (tyre mounted on the other side).
+        mu : float or array_like, default 1
+            Road-friction factor at the contact (finite, > 0): multiplies LMUX* and
+            LMUY* (docs/tyre.md section 1); 1 is the road this tyre's scaling describes.
 
         Returns
         -------
         (fx, fy, mz)
             N, N, N m: floats for scalar inputs, else arrays of the broadcast shape.
+
+        Raises
+        ------
+        EvdiffInputError
+            If ``mu`` is not finite and > 0.
         """
-        shape, scalar, (fz_, k_, a_, g_, v_, p_, s_) = _flat(
-            fz, kappa, alpha, gamma, vx, self._pressure(pressure), side
+        shape, scalar, (fz_, k_, a_, g_, v_, p_, s_, mu_) = _flat(
+            fz, kappa, alpha, gamma, vx, self._pressure(pressure), side, mu
         )
+        # mu = 0 would divide by zero in the trail (Bt = LKY / LMUY*); a NaN would pass silently
+        bad = ~(np.isfinite(mu_) & (mu_ > 0.0))
+        if bad.any():
+            raise EvdiffInputError(f"mu (road-friction factor) must be finite and > 0, got {float(mu_[bad][0])!r}")
         fx = np.empty(fz_.size)
         fy = np.empty(fz_.size)
         mz = np.empty(fz_.size)
-        _loop_fx_fy_mz(self._params, fz_, k_, a_, g_, v_, p_, s_, fx, fy, mz)
+        _loop_fx_fy_mz(self._params, fz_, k_, a_, g_, v_, p_, s_, mu_, fx, fy, mz)
         return (
             _shape_out(fx, shape, scalar),
             _shape_out(fy, shape, scalar),

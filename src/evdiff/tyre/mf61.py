@@ -17,6 +17,10 @@ A..); each line carries its number. Conventions:
 * ``side = -1`` mirrors a tyre measured on the other side of the car (docs/tyre.md section 10):
   the equations are evaluated at ``(-alpha, -gamma)`` and Fy, Mz are negated; Fx is not.
 * ``fz <= 0`` gives zero force (the tyre is off the ground).
+* ``mu`` (trailing argument of :func:`mf_fx_fy`, :func:`mf_fx_fy_mz`, default 1.0) is the
+  road-friction factor at the contact: it multiplies LMUX* and LMUY* after the slip-speed
+  decay of 4.E7, so it can differ from wheel to wheel and change along the path, while
+  the coefficients ``p`` stay those of the tyre.
 
 Low speed (``|vx| < VXLOW``): as MF-Tyre/MFeval, the horizontal and vertical shifts (SHx,
 SVx, SHy, SVy, SVyk) and the aligning-moment terms t and Mzr are multiplied by
@@ -451,12 +455,17 @@ def _normalised(p, fz, pressure):
 
 
 @njit(inline="always")
-def _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure):
+def _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure, mu):
     """Combined-slip Fx and Fy (4.E50, 4.E58) as measured (no mirroring), with the
     intermediate quantities the aligning moment needs. The one place the forces are
     computed: :func:`mf_fx_fy` returns the forces, :func:`mf_fx_fy_mz` adds Mz."""
     fz0p, dfz, dpi = _normalised(p, fz, pressure)  # 4.E1, 4.E2
     lmux, lmuy = _friction_scaling(p, kappa, alpha, vx)  # 4.E7, 4.E8
+    # The road at this contact scales the grip exactly where LMUX*, LMUY* act (every use
+    # below reads these two), so a road of factor mu is the tyre with LMUX, LMUY times mu.
+    # Multiplying by 1.0 is exact: mu = 1 gives the numbers of the tyre alone, bit for bit.
+    lmux = lmux * mu
+    lmuy = lmuy * mu
     red = _low_speed_factor(p, vx)
 
     fx0, kxk = _fx0(p, fz, dfz, dpi, kappa, gamma, lmux, red)
@@ -471,7 +480,7 @@ def _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure):
 
 
 @njit(inline="always")
-def mf_fx_fy(p, fz, kappa, alpha, gamma, vx, pressure, side):
+def mf_fx_fy(p, fz, kappa, alpha, gamma, vx, pressure, side, mu=1.0):
     """Combined-slip Fx and Fy (no aligning moment): the vehicle model's hot-loop call.
 
     Parameters
@@ -492,6 +501,9 @@ def mf_fx_fy(p, fz, kappa, alpha, gamma, vx, pressure, side):
         Inflation pressure, Pa (pass ``p[I_INFLPRES]`` for the file's value).
     side : float
         +1 evaluate as measured; -1 mirror (inputs -alpha, -gamma; Fy negated).
+    mu : float, default 1.0
+        Road-friction factor at this tyre's contact, > 0: multiplies LMUX* and LMUY*
+        (docs/tyre.md section 1). 1.0 is the road the tyre's scaling describes.
 
     Returns
     -------
@@ -503,17 +515,18 @@ def mf_fx_fy(p, fz, kappa, alpha, gamma, vx, pressure, side):
     if side < 0.0:
         alpha = -alpha
         gamma = -gamma
-    fx, fy, _, _, _, _, _, _, _, _, _, _, _, _, _ = _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure)
+    fx, fy, _, _, _, _, _, _, _, _, _, _, _, _, _ = _combined_forces(p, fz, kappa, alpha, gamma, vx, pressure, mu)
     if side < 0.0:
         fy = -fy
     return fx, fy
 
 
 @njit
-def mf_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side):
+def mf_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side, mu=1.0):
     """Combined-slip Fx, Fy and aligning moment Mz (docs/tyre.md sections 2-5).
 
-    Same arguments as :func:`mf_fx_fy`. Mz follows the TNO-matching form of docs/tyre.md
+    Same arguments as :func:`mf_fx_fy` (``mu`` also scales the LMUY* of the trail and the
+    residual torque, as LMUY does). Mz follows the TNO-matching form of docs/tyre.md
     section 5: Bt from paper A58, Dt from A60, equivalent slip angles in the atan/tan form
     (A54/A55), s with FNOMIN (A56), Fy' = Gyk Fy0(gamma = 0), t multiplied by LFZO.
 
@@ -528,7 +541,7 @@ def mf_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side):
         alpha = -alpha
         gamma = -gamma
     fx, fy, fy0, gyk, fz0p, dfz, dpi, lmuy, red, kxk, kya, shy, svy, by, cy = _combined_forces(
-        p, fz, kappa, alpha, gamma, vx, pressure)
+        p, fz, kappa, alpha, gamma, vx, pressure, mu)
 
     # --- aligning moment ---
     r0 = p[I_UNLOADED_RADIUS]
