@@ -18,5 +18,9 @@ class ScenarioError(EvdiffInputError):
     """A scenario definition is invalid."""
 
 
+class RoadError(EvdiffInputError):
+    """A road description is invalid: names the field and the problem."""
+
+
 class SweepSpecError(EvdiffInputError):
     """A sweep specification is invalid."""
