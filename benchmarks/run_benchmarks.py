@@ -134,10 +134,10 @@ def bench_rhs(vehicle, sol, repeats: int = 7) -> dict:
     from evdiff.models import vehicle as V
 
     @njit(cache=False)
-    def evaluate_all(xs, us, vp, tp, dx, aux):
+    def evaluate_all(xs, us, vp, tp, rp, dx, aux):
         acc = 0.0
         for k in range(xs.shape[0]):
-            V.vehicle_rhs(xs[k], us[k], vp, tp, dx, aux)
+            V.vehicle_rhs(xs[k], us[k], vp, tp, rp, dx, aux)
             acc += dx[L.S_R]
         return acc
 
@@ -146,8 +146,9 @@ def bench_rhs(vehicle, sol, repeats: int = 7) -> dict:
     xs = np.ascontiguousarray(sol.log[:, L.L_STATE:L.L_STATE + L.N_STATE])
     us = np.ascontiguousarray(sol.log[:, L.L_INPUT:L.L_INPUT + L.N_INPUT])
     dx, aux = np.zeros(L.N_STATE), np.zeros(L.N_AUX)
-    evaluate_all(xs, us, vp, tp, dx, aux)
-    best, _, _ = timed(lambda: evaluate_all(xs, us, vp, tp, dx, aux), repeats)
+    rp = V.UNIFORM_ROAD
+    evaluate_all(xs, us, vp, tp, rp, dx, aux)
+    best, _, _ = timed(lambda: evaluate_all(xs, us, vp, tp, rp, dx, aux), repeats)
     return {"per_eval_s": best / len(xs), "evals": len(xs)}
 
 

@@ -73,10 +73,10 @@ def _free_rolling(vehicle, arm):
     V.apply_driver(u, vp, np.zeros(L.DRIVER.size))
     for _ in range(3000):
         x[L.S_VX] = 15.0  # constant speed
-        V.vehicle_rhs(x, u, vp, tp, k1, aux)
-        V.vehicle_rhs(x + 1e-3 * k1, u, vp, tp, k2, aux)
+        V.vehicle_rhs(x, u, vp, tp, V.UNIFORM_ROAD, k1, aux)
+        V.vehicle_rhs(x + 1e-3 * k1, u, vp, tp, V.UNIFORM_ROAD, k2, aux)
         x += 0.5e-3 * (k1 + k2)
-    V.vehicle_rhs(x, u, vp, tp, k1, aux)
+    V.vehicle_rhs(x, u, vp, tp, V.UNIFORM_ROAD, k1, aux)
     return v, tyre, aux
 
 

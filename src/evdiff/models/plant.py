@@ -4,7 +4,7 @@ The loop (:mod:`evdiff.simulation.loop`) is written once against this interface 
 compiled once per (plant, controller, driver); a second vehicle model is a second
 :class:`Plant`, not a copy of the loop. The arrays are those of :mod:`evdiff.models.layout`
 (``x`` state, ``u`` input, ``aux`` outputs, ``vp`` vehicle parameters, ``tp`` tyre
-coefficients, ``meas`` measurement, ``cmd`` motor command, ``drv`` driver command, ``lim``
+coefficients, ``rp`` the road (:mod:`evdiff.roads`), ``meas`` measurement, ``cmd`` motor command, ``drv`` driver command, ``lim``
 stability limits).
 
 The right-hand side comes in two parts so that the controller can be given the outputs at
@@ -23,7 +23,8 @@ from typing import Callable, NamedTuple
 
 class Plant(NamedTuple):
     outputs: Callable
-    """``outputs(x, u, vp, tp, aux)``: fill ``aux`` at state ``x`` (no torque command read)."""
+    """``outputs(x, u, vp, tp, rp, aux)``: fill ``aux`` at state ``x`` on the road ``rp`` (no
+    torque command read)."""
     derivatives: Callable
     """``derivatives(x, u, vp, tp, aux, dx)``: fill ``dx`` (and the applied torques in
     ``aux``) from ``outputs``' ``aux`` and the commanded torques."""

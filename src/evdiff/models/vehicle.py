@@ -36,6 +36,8 @@ from evdiff.models.layout import (
     VEHICLE,
 )
 from evdiff.models.plant import Plant
+from evdiff.roads import UniformRoad
+from evdiff.roads.kernels import R_FRICTION, R_KIND, UNIFORM, friction_at
 from evdiff.tyre.mf61 import mf_fx_fy, mf_slip_stiffness
 
 G = 9.81  # m/s^2
@@ -219,10 +221,10 @@ def apply_command(u, vp, cmd):
 
 
 @njit
-def outputs(x, u, vp, tp, aux):
+def outputs(x, u, vp, tp, rp, aux):
     """Tyre forces, normal loads, slips and the body accelerations at state ``x`` under the
-    held steer of ``u`` (E3, E5-E10, E2 divided through): everything of the right-hand side
-    that the motor torques do not change. Fills ``aux``."""
+    held steer of ``u`` (E3, E5-E10, E2 divided through) on the road ``rp``: everything of
+    the right-hand side that the motor torques do not change. Fills ``aux``."""
     m, lf, lr = vp[V_M], vp[V_LF], vp[V_LR]
     df, dr, h = vp[V_DF], vp[V_DR], vp[V_H]
     l = lf + lr
@@ -256,6 +258,11 @@ def outputs(x, u, vp, tp, aux):
     sum_fy = 0.0
     mz = 0.0
     mx = 0.0
+    # the road's friction at each contact point (under the wheel centre, roll neglected)
+    uniform = int(rp[R_KIND]) == UNIFORM
+    mu_uniform, cpsi, spsi = rp[R_FRICTION], 1.0, 0.0
+    if not uniform:
+        cpsi, spsi = math.cos(x[S_PSI]), math.sin(x[S_PSI])
     for i in range(4):
         # wheel positions (docs/model.md section 2)
         if i < 2:
@@ -290,7 +297,9 @@ def outputs(x, u, vp, tp, aux):
         alpha = math.atan(vyi / den)
         fz = aux[A_FZ + i]
         side = vp[V_SIDE_L] if (i == 0 or i == 3) else vp[V_SIDE_R]
-        fx, fy = mf_fx_fy(tp, fz, kappa, alpha, gamma, vxi, vp[V_PRES], side)  # E5, E6
+        mu = mu_uniform if uniform else friction_at(rp, x[S_X] + xi * cpsi - yi * spsi, x[S_Y] + xi * spsi + yi * cpsi)
+        aux[A_MU + i] = mu
+        fx, fy = mf_fx_fy(tp, fz, kappa, alpha, gamma, vxi, vp[V_PRES], side, mu)  # E5, E6
         aux[A_FX + i] = fx
         aux[A_FY + i] = fy
         aux[A_KAPPA + i] = kappa
@@ -452,11 +461,16 @@ def derivatives(x, u, vp, tp, aux, dx):
 
 
 @njit
-def vehicle_rhs(x, u, vp, tp, dx, aux):
+def vehicle_rhs(x, u, vp, tp, rp, dx, aux):
     """The whole right-hand side: :func:`outputs` then :func:`derivatives`. Time
-    derivative ``dx`` of the state ``x`` under inputs ``u``; fills ``aux``."""
-    outputs(x, u, vp, tp, aux)
+    derivative ``dx`` of the state ``x`` under inputs ``u`` on the road ``rp``; fills ``aux``."""
+    outputs(x, u, vp, tp, rp, aux)
     derivatives(x, u, vp, tp, aux, dx)
+
+
+UNIFORM_ROAD = UniformRoad().packed()
+"""The packed road of the tyre as scaled, everywhere: for evaluating the right-hand side on
+its own."""
 
 
 @njit

@@ -25,6 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from evdiff._yamlfile import problem, read_yaml
 from evdiff.errors import ScenarioError
 from evdiff.drivers import driver as driver_module
+from evdiff.roads import Road, UniformRoad
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 
@@ -91,6 +92,8 @@ class Scenario(BaseModel):
     speed_profile: SpeedProfile | None = Field(default=None, description="target speed over time (default: speed_mps)")
     brake_profile: BrakeProfile | None = Field(default=None, description="friction brake demand over time (default: none)")
     driver: str = Field(default="open-loop", description="who carries the scenario out (evdiff.drivers)")
+    road: Road = Field(default_factory=UniformRoad,
+                       description="the road's friction over the ground (default: the tyre as scaled, everywhere)")
 
     @model_validator(mode="after")
     def _check(self):

@@ -96,12 +96,12 @@ def stepper(plant, driver):
     loss_cause, stiffness, end_step = plant.loss_cause, plant.stiffness, plant.end_step
 
     @njit
-    def rhs(x, u, vp, tp, aux, dx):
-        outputs(x, u, vp, tp, aux)
+    def rhs(x, u, vp, tp, rp, aux, dx):
+        outputs(x, u, vp, tp, rp, aux)
         derivatives(x, u, vp, tp, aux, dx)
 
     @njit
-    def rk_step(x, u, vp, tp, aux, k1, work, h, order):
+    def rk_step(x, u, vp, tp, rp, aux, k1, work, h, order):
         """One explicit Runge-Kutta step of ``h`` s in place from the derivative ``k1`` at
         ``x``: ``order`` 4 is the classical RK4, 2 Heun's method; then the plant's events.
         ``work`` holds k2, k3, k4, the stage state and the state the step started from."""
@@ -112,20 +112,20 @@ def stepper(plant, driver):
         if order == 2:
             for i in range(n):
                 xt[i] = x[i] + h * k1[i]
-            rhs(xt, u, vp, tp, aux, k2)
+            rhs(xt, u, vp, tp, rp, aux, k2)
             for i in range(n):
                 x[i] += 0.5 * h * (k1[i] + k2[i])
             end_step(x, x0, u, vp, aux)
             return
         for i in range(n):
             xt[i] = x[i] + 0.5 * h * k1[i]
-        rhs(xt, u, vp, tp, aux, k2)
+        rhs(xt, u, vp, tp, rp, aux, k2)
         for i in range(n):
             xt[i] = x[i] + 0.5 * h * k2[i]
-        rhs(xt, u, vp, tp, aux, k3)
+        rhs(xt, u, vp, tp, rp, aux, k3)
         for i in range(n):
             xt[i] = x[i] + h * k3[i]
-        rhs(xt, u, vp, tp, aux, k4)
+        rhs(xt, u, vp, tp, rp, aux, k4)
         for i in range(n):
             x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         end_step(x, x0, u, vp, aux)
@@ -133,14 +133,14 @@ def stepper(plant, driver):
     # begin and finish are inlined where they are called (numba IR): the compiled loop around
     # them measured ~5 % faster than with two calls per sample (benchmarks/compare_revisions.py)
     @njit(inline="always")
-    def begin(k, x, u, aux, dx, drv, meas, vp, tp, dp, lim, cfg, log, status):
+    def begin(k, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status):
         """Sample ``k``: driver, outputs at the sample instant, loss check, measurement.
         Returns True if the run goes on; else the last row is logged (unless the state is
         not finite) and ``status`` says why it ended."""
         t = k * cfg[CF_TS]
         driver(dp, x, t, drv)
         apply_driver(u, vp, drv)
-        outputs(x, u, vp, tp, aux)
+        outputs(x, u, vp, tp, rp, aux)
         cause = loss_cause(x, aux, lim, drv)
         if cause == STABLE and k < cfg[CF_SAMPLES]:
             measure(x, u, aux, drv, t, meas)
@@ -154,7 +154,7 @@ def stepper(plant, driver):
         return False
 
     @njit(inline="always")
-    def finish(k, x, u, aux, dx, work, cmd, vp, tp, cfg, log, status):
+    def finish(k, x, u, aux, dx, work, cmd, vp, tp, rp, cfg, log, status):
         """Sample ``k``, after the controller: its command into the input, a log row if
         due, the control period integrated. Returns False if the command is not finite or the
         integrator refused."""
@@ -178,18 +178,18 @@ def stepper(plant, driver):
         h = ts / n
         for j in range(n):
             if j > 0:
-                rhs(x, u, vp, tp, aux, dx)
-            rk_step(x, u, vp, tp, aux, dx, work, h, order)
+                rhs(x, u, vp, tp, rp, aux, dx)
+            rk_step(x, u, vp, tp, rp, aux, dx, work, h, order)
         status[ST_STEPS] += n
         return True
 
     @njit
-    def advance(k, x, u, aux, dx, work, drv, meas, cmd, vp, tp, dp, lim, cfg, log, status):
+    def advance(k, x, u, aux, dx, work, drv, meas, cmd, vp, tp, rp, dp, lim, cfg, log, status):
         """``finish`` of sample ``k`` and ``begin`` of the next, in one call: what a caller
         in Python does between two calls of its controller."""
-        if not finish(k, x, u, aux, dx, work, cmd, vp, tp, cfg, log, status):
+        if not finish(k, x, u, aux, dx, work, cmd, vp, tp, rp, cfg, log, status):
             return False
-        return begin(k + 1, x, u, aux, dx, drv, meas, vp, tp, dp, lim, cfg, log, status)
+        return begin(k + 1, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status)
 
     return begin, finish, advance
 
@@ -201,11 +201,11 @@ def closed_loop(plant, driver, control):
     begin, finish, _ = stepper(plant, driver)
 
     @njit
-    def run(x, u, aux, dx, work, drv, meas, cmd, vp, tp, dp, cp, cs, lim, cfg, log, status):
+    def run(x, u, aux, dx, work, drv, meas, cmd, vp, tp, rp, dp, cp, cs, lim, cfg, log, status):
         k = 0
-        while begin(k, x, u, aux, dx, drv, meas, vp, tp, dp, lim, cfg, log, status):
+        while begin(k, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status):
             control(cp, cs, vp, meas, cmd)
-            if not finish(k, x, u, aux, dx, work, cmd, vp, tp, cfg, log, status):
+            if not finish(k, x, u, aux, dx, work, cmd, vp, tp, rp, cfg, log, status):
                 break
             k += 1
 
@@ -246,16 +246,16 @@ class Stepper:
             running = stepper.advance() # finish this sample, begin the next
     """
 
-    def __init__(self, plant, driver, ws: Workspace, vp, tp, dp, lim, cfg):
+    def __init__(self, plant, driver, ws: Workspace, vp, tp, rp, dp, lim, cfg):
         self._begin, _, self._advance = stepper(plant, driver)
-        self.ws, self.vp, self.tp, self.dp, self.lim, self.cfg = ws, vp, tp, dp, lim, cfg
+        self.ws, self.vp, self.tp, self.rp, self.dp, self.lim, self.cfg = ws, vp, tp, rp, dp, lim, cfg
         self.k = 0
 
     def begin(self) -> bool:
         """Begin the first sample; True if the run goes on (the measurement is in ``ws.meas``)."""
         w = self.ws
-        return bool(self._begin(self.k, w.x, w.u, w.aux, w.dx, w.drv, w.meas, self.vp, self.tp, self.dp,
-                                self.lim, self.cfg, w.log, w.status))
+        return bool(self._begin(self.k, w.x, w.u, w.aux, w.dx, w.drv, w.meas, self.vp, self.tp, self.rp,
+                                self.dp, self.lim, self.cfg, w.log, w.status))
 
     def advance(self) -> bool:
         """Finish this sample with the command in ``ws.cmd`` and begin the next; True if the
@@ -263,7 +263,7 @@ class Stepper:
         w = self.ws
         self.k += 1
         return bool(self._advance(self.k - 1, w.x, w.u, w.aux, w.dx, w.work, w.drv, w.meas, w.cmd, self.vp,
-                                  self.tp, self.dp, self.lim, self.cfg, w.log, w.status))
+                                  self.tp, self.rp, self.dp, self.lim, self.cfg, w.log, w.status))
 
     @property
     def t(self) -> float:
@@ -271,7 +271,7 @@ class Stepper:
         return self.k * float(self.cfg[CF_TS])
 
 
-def run_compiled(plant, driver, control, ws: Workspace, vp, tp, dp, cp, cs, lim, cfg) -> None:
+def run_compiled(plant, driver, control, ws: Workspace, vp, tp, rp, dp, cp, cs, lim, cfg) -> None:
     """The whole run in the compiled loop."""
-    closed_loop(plant, driver, control)(ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, dp,
-                                        cp, cs, lim, cfg, ws.log, ws.status)
+    closed_loop(plant, driver, control)(ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, rp,
+                                        dp, cp, cs, lim, cfg, ws.log, ws.status)

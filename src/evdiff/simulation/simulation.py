@@ -172,8 +172,8 @@ class Simulation:
 
     def stepper(self, ws: Workspace) -> Stepper:
         """This run sample by sample (see :class:`~evdiff.simulation.loop.Stepper`)."""
-        return Stepper(PLANT, self.scenario.drive, ws, self.vp, self.tp, self.scenario.packed(),
-                       self.limits.packed(), self.settings())
+        return Stepper(PLANT, self.scenario.drive, ws, self.vp, self.tp, self.scenario.road.packed(),
+                       self.scenario.packed(), self.limits.packed(), self.settings())
 
     def solve(self) -> Solution:
         """Run the scenario; returns a :class:`~evdiff.solution.Solution`."""
@@ -185,7 +185,8 @@ class Simulation:
         self.controller.reset(vehicle=self.vehicle, sample_time_s=self.ts, trim_torque_Nm=trim)
         if self.compiled:
             c = self.controller
-            run_compiled(PLANT, self.scenario.drive, c.kernel, ws, self.vp, self.tp, self.scenario.packed(), c.cp, c.cs,
+            run_compiled(PLANT, self.scenario.drive, c.kernel, ws, self.vp, self.tp, self.scenario.road.packed(),
+                         self.scenario.packed(), c.cp, c.cs,
                          self.limits.packed(), self.settings())
         else:
             self._python_loop(ws)
