@@ -8,7 +8,7 @@ from __future__ import annotations
 from evdiff._jit import njit
 from evdiff.controllers.base import Section
 from evdiff.layout import Layout, Row
-from evdiff.models.layout import M_VX, M_VX_TARGET, M_W1
+from evdiff.models.layout import M_BRAKE, M_VX, M_VX_TARGET, M_W1
 from evdiff.models.vehicle import drive_limit_per_wheel
 
 
@@ -45,7 +45,12 @@ def initial_state(prefix: str, settings_ki: float, trim_torque_Nm: float) -> dic
 @njit(inline="always")
 def base_torque(cp, p0, cs, s0, first, ts, vp, meas):
     """Base torque of each driven wheel (N m). ``p0``/``s0``: where this block starts in the
-    controller's parameter and state vectors; ``first``: the run's first sample."""
+    controller's parameter and state vectors; ``first``: the run's first sample. While the
+    driver brakes, the drive is off (no torque, the integrator held): the speed unit stands
+    for the driver's right foot, which is on the brake pedal then."""
+    if meas[M_BRAKE] > 0.0:
+        cs[s0 + K_EPREV] = meas[M_VX_TARGET] - meas[M_VX]
+        return 0.0
     e = meas[M_VX_TARGET] - meas[M_VX]
     de = 0.0 if first else (e - cs[s0 + K_EPREV]) / ts
     cs[s0 + K_EPREV] = e

@@ -40,5 +40,5 @@ class Plant(NamedTuple):
     """``stiffness(x, vp, tp, aux) -> float``: the largest rate (1/s) of the stiff modes,
     which bounds the integrator's step."""
     end_step: Callable
-    """``end_step(x, x0, u, vp, aux)``: after each integration step from ``x0``, the events
-    the smooth equations cannot carry (a wheel braked to rest, a clutch that grabs)."""
+    """``end_step(x, x0, u, vp, aux, h)``: after each integration step of ``h`` s from ``x0``,
+    the events the smooth equations cannot carry (a wheel braked to rest, a clutch that grabs)."""

@@ -324,6 +324,15 @@ def outputs(x, u, vp, tp, rp, aux):
 
 
 @njit(inline="always")
+def brake_capacity(x, u, vp, i):
+    """The friction brake torque wheel ``i`` can give now (N m, >= 0): the demand times its
+    share, or with a brake lag the torque the caliper has built up."""
+    if vp[V_BTAU] > 0.0:
+        return max(x[S_TB + i], 0.0)
+    return u[U_BRAKE] * (vp[V_BMAXF] if i < 2 else vp[V_BMAXR])
+
+
+@njit(inline="always")
 def _free_wheel(x, vp, aux, dx, i, t_drive, tb):
     """Spin of wheel ``i`` on its own (E19): drive torque ``t_drive``, the tyre's Fx R, rolling
     resistance (opposing the spin, smoothed through w = 0) and a friction brake of up to
@@ -400,13 +409,12 @@ def derivatives(x, u, vp, tp, aux, dx):
 
     # --- friction brakes: demand x the wheel's share, optional first-order lag ---
     for i in range(4):
-        target = u[U_BRAKE] * (vp[V_BMAXF] if i < 2 else vp[V_BMAXR])
         if vp[V_BTAU] > 0.0:
+            target = u[U_BRAKE] * (vp[V_BMAXF] if i < 2 else vp[V_BMAXR])
             dx[S_TB + i] = (target - x[S_TB + i]) / vp[V_BTAU]
-            aux[A_TBRK + i] = max(x[S_TB + i], 0.0)
         else:
             dx[S_TB + i] = 0.0
-            aux[A_TBRK + i] = target
+        aux[A_TBRK + i] = brake_capacity(x, u, vp, i)
 
     # --- wheel spin (E19) through the drive layout ---
     for a in range(2):
@@ -539,21 +547,43 @@ def spin_mode_rate(x, vp, tp, aux):
     return lam
 
 
+@njit(inline="always")
+def _stops(x, x0, u, vp, aux, h, wheels_l, wheels_r):
+    """True if the braked body of the wheels ``wheels_l`` .. ``wheels_r`` (one wheel, or both
+    wheels of a locked axle) comes to rest within the step of ``h`` s that led from ``x0``
+    to ``x``: its speed crossed zero, or is so small that the brake, holding against the rest
+    of the torque, takes it to zero in less than a step."""
+    tb, n, j = 0.0, 0.0, 0.0
+    w, w0 = x[S_W1 + wheels_l], x0[S_W1 + wheels_l]
+    for i in (wheels_l, wheels_r):
+        tb += brake_capacity(x, u, vp, i)
+        rr = vp[V_ARR] * aux[A_FZ + i] * w / max(abs(w), 1.0)
+        n += aux[A_TDRV + i] - aux[A_FX + i] * vp[V_RW] - rr
+        j += vp[V_JF] if i < 2 else vp[V_JR]
+        if wheels_l == wheels_r:
+            break
+    if tb == 0.0 or w == 0.0:
+        return False
+    if w * w0 < 0.0:
+        return True
+    return abs(n) < tb and abs(w) * j <= (tb - abs(n)) * h
+
+
 @njit
-def end_step(x, x0, u, vp, aux):
-    """After each integration step (``x0`` the state it started from), the events the
-    smooth equations cannot carry: a braked wheel (or a locked pair) that crossed zero speed
-    stops there and is held; a limited-slip clutch whose two sides met grabs (the two wheel
-    speeds become their momentum-weighted mean, the relative energy is lost in the clutch,
-    as when a real clutch locks), one that was stuck and now slips lets go. Without a motor
-    lag the torque states record what was applied (E20)."""
+def end_step(x, x0, u, vp, aux, h):
+    """After each integration step of ``h`` s from ``x0``, the events the smooth equations
+    cannot carry: a braked wheel (or a locked pair) that comes to rest within the step stops
+    there and is held; a limited-slip clutch whose two sides meet grabs (the two wheel speeds
+    become their mean, the relative energy is lost in the clutch, as when a real clutch
+    locks), one that was stuck and now slips lets go. Without a motor lag the torque states
+    record what was applied (E20)."""
     for m in range(N_MOTORS):
         if vp[V_MPRES + m] != 0.0 and vp[V_MTAU + m] <= 0.0:
             x[S_TM + m] = aux[A_TQ + m]
     for a in range(2):
         left, right = AXLE_WHEELS[a]
-        lsd = vp[V_AXDRIVE + a] == AXLE_DIFF and vp[V_DIFF + a] == DIFF_LSD
-        if lsd:
+        diff = vp[V_DIFF + a] if vp[V_AXDRIVE + a] == AXLE_DIFF else DIFF_NONE
+        if diff == DIFF_LSD:
             slip0 = x0[S_W1 + left] - x0[S_W1 + right]
             slip = x[S_W1 + left] - x[S_W1 + right]
             if x[S_LOCK + a] >= 0.5 and slip != 0.0:
@@ -563,9 +593,15 @@ def end_step(x, x0, u, vp, aux):
                 x[S_W1 + left] = w
                 x[S_W1 + right] = w
                 x[S_LOCK + a] = 1.0
-        for i in (left, right):
-            if aux[A_TBRK + i] != 0.0 and x0[S_W1 + i] * x[S_W1 + i] < 0.0:
-                x[S_W1 + i] = 0.0
+        rigid = diff == DIFF_LOCKED or (diff == DIFF_LSD and x[S_LOCK + a] >= 0.5)
+        if rigid:
+            if _stops(x, x0, u, vp, aux, h, left, right):
+                x[S_W1 + left] = 0.0
+                x[S_W1 + right] = 0.0
+        else:
+            for i in (left, right):
+                if _stops(x, x0, u, vp, aux, h, i, i):
+                    x[S_W1 + i] = 0.0
 
 
 ROLL_MODEL = Plant(outputs=outputs, derivatives=derivatives, apply_driver=apply_driver,

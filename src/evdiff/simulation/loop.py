@@ -115,7 +115,7 @@ def stepper(plant, driver):
             rhs(xt, u, vp, tp, rp, aux, k2)
             for i in range(n):
                 x[i] += 0.5 * h * (k1[i] + k2[i])
-            end_step(x, x0, u, vp, aux)
+            end_step(x, x0, u, vp, aux, h)
             return
         for i in range(n):
             xt[i] = x[i] + 0.5 * h * k1[i]
@@ -128,7 +128,7 @@ def stepper(plant, driver):
         rhs(xt, u, vp, tp, rp, aux, k4)
         for i in range(n):
             x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        end_step(x, x0, u, vp, aux)
+        end_step(x, x0, u, vp, aux, h)
 
     # begin and finish are inlined where they are called (numba IR): the compiled loop around
     # them measured ~5 % faster than with two calls per sample (benchmarks/compare_revisions.py)
