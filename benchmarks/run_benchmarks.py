@@ -133,11 +133,13 @@ def bench_rhs(vehicle, sol, repeats: int = 7) -> dict:
     from evdiff.models import layout as L
     from evdiff.models import vehicle as V
 
+    rhs = V.rhs_for(vehicle)
+
     @njit(cache=False)
     def evaluate_all(xs, us, vp, tp, rp, dx, aux):
         acc = 0.0
         for k in range(xs.shape[0]):
-            V.vehicle_rhs(xs[k], us[k], vp, tp, rp, dx, aux)
+            rhs(xs[k], us[k], vp, tp, rp, dx, aux)
             acc += dx[L.S_R]
         return acc
 
@@ -359,7 +361,7 @@ def report(res: dict, args) -> str:
     add("")
     ev = single["_rhs"]
     add("Where the ratio comes from: evaluations of the right-hand side per 15 s run, and the cost of one "
-        "(evdiff: `vehicle_rhs` over the side-slip-pid run's logged states, compiled; CommonRoad: "
+        "(evdiff: `rhs_for(vehicle)` over the side-slip-pid run's logged states, compiled; CommonRoad: "
         "`vehicle_dynamics_mb` called from Python over odeint's states).")
     add("")
     add("| | evaluations per run | one evaluation (us) |")

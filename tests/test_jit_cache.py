@@ -83,11 +83,14 @@ def test_kernels_without_reference_counting_read_and_write_their_callers_arrays(
 _LOOP_CACHE = r"""
 import json
 from evdiff.controllers.side_slip_pid import step as pid
-from evdiff.models.vehicle import ROLL_MODEL
+from evdiff.models.vehicle import plant_for
+from evdiff.parameters.vehicle import load_vehicle
 from evdiff.drivers.open_loop import drive
 from evdiff.simulation import loop, simulate
 simulate("fsae-ev", "side-slip-pid", "step-0.1")
-s = loop.closed_loop(ROLL_MODEL, drive, pid).stats
+from evdiff.simulation import Simulation
+sim = Simulation("fsae-ev", "side-slip-pid", "step-0.1")
+s = loop.closed_loop(sim.plant, drive, pid).stats
 print(json.dumps([sum(s.cache_hits.values()), sum(s.cache_misses.values())]))
 """
 

@@ -57,18 +57,27 @@ def test_limited_slip_torque_bias_stays_within_its_clutch():
     t_motor = sol["torque_rear_Nm"]
     left, right = sol["drive_torque_rl_Nm"], sol["drive_torque_rr_Nm"]
     capacity = diff.preload_Nm + diff.locking * np.abs(t_motor)
-    # the torque between the wheels never exceeds what the clutch can carry ...
-    assert np.all(np.abs(left - right) <= 2.0 * capacity + 1e-9)
+    # the torque difference between the wheels never exceeds what the clutch can hold ...
+    assert np.all(np.abs(left - right) <= capacity + 1e-9)
     np.testing.assert_allclose(left + right, t_motor, atol=1e-9)
     stuck = sol["diff_rear_locked"] > 0.5
     slipping = ~stuck
     assert stuck.any() and slipping.any()  # the run visits both modes
     # ... stuck, the wheels turn alike; slipping, the clutch carries all it can
     np.testing.assert_array_equal(sol["wheel_speed_rl_radps"][stuck], sol["wheel_speed_rr_radps"][stuck])
-    np.testing.assert_allclose(np.abs(sol["diff_rear_transfer_Nm"][slipping]), capacity[slipping], rtol=1e-12)
+    np.testing.assert_allclose(np.abs(left - right)[slipping], capacity[slipping], rtol=1e-12)
     # and it only takes energy out: the torque goes to the slower wheel (T dw <= 0)
     dissipated = sol["diff_rear_transfer_Nm"] * (sol["wheel_speed_rl_radps"] - sol["wheel_speed_rr_radps"])
     assert np.max(dissipated) <= 0.0 and np.min(dissipated) < -10.0  # W
+
+
+def test_without_preload_the_torque_bias_ratio_bounds_the_wheel_torques():
+    tbr = 2.5
+    sol = Simulation(_diff("limited-slip", preload_Nm=0.0, torque_bias_ratio=tbr), "equal-torque", POWER_TURN).solve()
+    left, right = sol["drive_torque_rl_Nm"], sol["drive_torque_rr_Nm"]
+    driving = (left > 1.0) & (right > 1.0)
+    ratio = np.maximum(left, right)[driving] / np.minimum(left, right)[driving]
+    assert np.max(ratio) <= tbr * (1 + 1e-12) and np.max(ratio) > 0.99 * tbr  # reached, never beyond
 
 
 def test_a_tbr_of_one_is_an_open_differential():

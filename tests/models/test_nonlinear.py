@@ -70,13 +70,14 @@ def _free_rolling(vehicle, arm):
     x = V.straight_running_state(v, 15.0)
     u, aux = np.zeros(L.N_INPUT), np.zeros(L.N_AUX)
     k1, k2 = np.zeros(L.N_STATE), np.zeros(L.N_STATE)
+    rhs = V.rhs_for(v)
     V.apply_driver(u, vp, np.zeros(L.DRIVER.size))
     for _ in range(3000):
         x[L.S_VX] = 15.0  # constant speed
-        V.vehicle_rhs(x, u, vp, tp, V.UNIFORM_ROAD, k1, aux)
-        V.vehicle_rhs(x + 1e-3 * k1, u, vp, tp, V.UNIFORM_ROAD, k2, aux)
+        rhs(x, u, vp, tp, V.UNIFORM_ROAD, k1, aux)
+        rhs(x + 1e-3 * k1, u, vp, tp, V.UNIFORM_ROAD, k2, aux)
         x += 0.5e-3 * (k1 + k2)
-    V.vehicle_rhs(x, u, vp, tp, V.UNIFORM_ROAD, k1, aux)
+    rhs(x, u, vp, tp, V.UNIFORM_ROAD, k1, aux)
     return v, tyre, aux
 
 

@@ -81,7 +81,7 @@ def test_measurement_is_taken_from_the_state_at_the_sample_instant(fsae):
         row = sol.log[k]
         x = row[L.L_STATE:L.L_STATE + L.N_STATE].copy()
         u[:] = row[L.L_INPUT:L.L_INPUT + L.N_INPUT]
-        V.vehicle_rhs(x, u, vp, tp, sim.scenario.road.packed(), dx, aux)  # a fresh evaluation of sample k
+        V.rhs_for(fsae)(x, u, vp, tp, sim.scenario.road.packed(), dx, aux)  # a fresh evaluation of sample k
         assert seen[k]["t_s"] == row[L.L_T]
         assert seen[k]["ay_mps2"] == aux[L.A_AY] and seen[k]["ax_mps2"] == aux[L.A_AX]
         np.testing.assert_array_equal(row[L.L_AUX:L.L_AUX + L.N_AUX], aux)  # loads, slips, forces

@@ -15,7 +15,7 @@ from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Builtin
 from evdiff.errors import EvdiffInputError
 from evdiff.layout import WHEELS, Layout, Row, per_wheel
 from evdiff.models.layout import (
-    C_TM, M_DELTA, M_VX_TARGET, M_W1, M_W3, M_W4, V_DF, V_DR, V_LF, V_LR, V_MPRES, V_MREGEN, V_RW,
+    C_TM, M_BRAKE, M_DELTA, M_VX_TARGET, M_W1, M_W3, M_W4, V_DF, V_DR, V_LF, V_LR, V_MPRES, V_MREGEN, V_RW,
 )
 from evdiff.models.vehicle import motor_torque_limit
 
@@ -73,6 +73,11 @@ def step(cp, cs, vp, meas, cmd):
     unit gives T_base."""
     ts = cp[P_TS]
     rw = vp[V_RW]
+    if meas[M_BRAKE] > 0.0:  # the driver brakes: the drive is off, the wheel loops hold their integrals
+        for i in range(4):
+            cmd[C_TM + i] = 0.0
+        cs[K_FIRST] = 0.0
+        return
     t = math.tan(meas[M_DELTA])
     if cp[P_OWN + SRC] == 0.0:
         vr = meas[M_VX_TARGET]

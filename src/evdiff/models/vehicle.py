@@ -6,8 +6,9 @@ Body frame at the mass centre, ISO 8855 (x forward, y left, z up). Wheels 1 FL, 
 state, inputs and outputs are declared in :mod:`evdiff.models.layout`.
 
 The right-hand side is two kernels (see :mod:`evdiff.models.plant`): :func:`outputs`, the
-tyre forces, loads and accelerations at a state under the held steer, and
-:func:`derivatives`, which adds the motor torques; :func:`vehicle_rhs` is both.
+tyre forces, loads and accelerations at a state under the held steer, and the derivatives,
+which add the motor and brake torques through the drive layout; :func:`roll_model` compiles
+them per layout (:func:`plant_for` a vehicle), :func:`rhs_for` gives both as one function.
 
 The normal loads E10 need ax and ay, which depend on the tyre forces, which depend on the
 loads. Rather than iterate, ax and ay enter E10 through a first-order lag with the
@@ -17,7 +18,9 @@ that transfer in a real car). In steady state the lag is exact.
 
 from __future__ import annotations
 
+import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -37,7 +40,7 @@ from evdiff.models.layout import (
 )
 from evdiff.models.plant import Plant
 from evdiff.roads import UniformRoad
-from evdiff.roads.kernels import R_FRICTION, R_KIND, UNIFORM, friction_at
+from evdiff.roads.kernels import R_FRICTION, friction_at
 from evdiff.tyre.mf61 import mf_fx_fy, mf_slip_stiffness
 
 G = 9.81  # m/s^2
@@ -220,107 +223,119 @@ def apply_command(u, vp, cmd):
         u[U_TCMD + m] = cmd[C_TM + m] if vp[V_MPRES + m] != 0.0 else 0.0
 
 
-@njit
-def outputs(x, u, vp, tp, rp, aux):
-    """Tyre forces, normal loads, slips and the body accelerations at state ``x`` under the
-    held steer of ``u`` (E3, E5-E10, E2 divided through) on the road ``rp``: everything of
-    the right-hand side that the motor torques do not change. Fills ``aux``."""
-    m, lf, lr = vp[V_M], vp[V_LF], vp[V_LR]
-    df, dr, h = vp[V_DF], vp[V_DR], vp[V_H]
-    l = lf + lr
-    vx, vy, r = x[S_VX], x[S_VY], x[S_R]
-    phi, p = x[S_PHI], x[S_P]
-    ax_l, ay_l = x[S_AX], x[S_AY]
+@functools.cache
+def _make_outputs(road_varies: bool):
+    """The :func:`outputs` kernel: with ``road_varies`` each wheel reads the road's friction
+    at its contact point every evaluation and hands it to the tyre; on a uniform road (the
+    common case) the road's factor is in the tyre's scaling already (:func:`tyre_params`),
+    so the tyre is evaluated as it always is, at no cost."""
 
-    # --- normal loads with longitudinal and lateral transfer (E10) ---
-    # The unsprung masses see the lateral acceleration of the mass centre (ayf = ayr = ay:
-    # the yaw-acceleration parts lf r', -lr r' are left out; they vanish in steady state).
-    nf = m / (2.0 * l) * (G * lr - h * ax_l)
-    nr = m / (2.0 * l) * (G * lf + h * ax_l)
-    dnf = (vp[V_KF] * phi + vp[V_CF] * p + vp[V_MS] * ay_l * vp[V_EF] * lr / l
-           + vp[V_MUF] * ay_l * vp[V_HUF]) / df
-    dnr = (vp[V_KR] * phi + vp[V_CR] * p + vp[V_MS] * ay_l * vp[V_ER] * lf / l
-           + vp[V_MUR] * ay_l * vp[V_HUR]) / dr
-    # a lifted wheel carries no load (never a negative one)
-    aux[A_FZ + 0] = max(nf - dnf, 0.0)
-    aux[A_FZ + 1] = max(nf + dnf, 0.0)
-    aux[A_FZ + 2] = max(nr + dnr, 0.0)
-    aux[A_FZ + 3] = max(nr - dnr, 0.0)
+    @njit
+    def outputs(x, u, vp, tp, rp, aux):
+        """Tyre forces, normal loads, slips and the body accelerations at state ``x`` under the
+        held steer of ``u`` (E3, E5-E10, E2 divided through) on the road ``rp``: everything of
+        the right-hand side that the motor torques do not change. Fills ``aux``."""
+        m, lf, lr = vp[V_M], vp[V_LF], vp[V_LR]
+        df, dr, h = vp[V_DF], vp[V_DR], vp[V_H]
+        l = lf + lr
+        vx, vy, r = x[S_VX], x[S_VY], x[S_R]
+        phi, p = x[S_PHI], x[S_P]
+        ax_l, ay_l = x[S_AX], x[S_AY]
 
-    # --- steer per wheel, roll steer included (E9's -Cdelta phi enters as extra steer) ---
-    aux[A_DELTA + 0] = u[U_D1] + vp[V_CDF] * phi
-    aux[A_DELTA + 1] = u[U_D2] + vp[V_CDF] * phi
-    aux[A_DELTA + 2] = vp[V_CDR] * phi
-    aux[A_DELTA + 3] = vp[V_CDR] * phi
+        # --- normal loads with longitudinal and lateral transfer (E10) ---
+        # The unsprung masses see the lateral acceleration of the mass centre (ayf = ayr = ay:
+        # the yaw-acceleration parts lf r', -lr r' are left out; they vanish in steady state).
+        nf = m / (2.0 * l) * (G * lr - h * ax_l)
+        nr = m / (2.0 * l) * (G * lf + h * ax_l)
+        dnf = (vp[V_KF] * phi + vp[V_CF] * p + vp[V_MS] * ay_l * vp[V_EF] * lr / l
+               + vp[V_MUF] * ay_l * vp[V_HUF]) / df
+        dnr = (vp[V_KR] * phi + vp[V_CR] * p + vp[V_MS] * ay_l * vp[V_ER] * lf / l
+               + vp[V_MUR] * ay_l * vp[V_HUR]) / dr
+        # a lifted wheel carries no load (never a negative one)
+        aux[A_FZ + 0] = max(nf - dnf, 0.0)
+        aux[A_FZ + 1] = max(nf + dnf, 0.0)
+        aux[A_FZ + 2] = max(nr + dnr, 0.0)
+        aux[A_FZ + 3] = max(nr - dnr, 0.0)
 
-    rw = vp[V_RW]
-    sum_fx = 0.0
-    sum_fy = 0.0
-    mz = 0.0
-    mx = 0.0
-    # the road's friction at each contact point (under the wheel centre, roll neglected)
-    uniform = int(rp[R_KIND]) == UNIFORM
-    mu_uniform, cpsi, spsi = rp[R_FRICTION], 1.0, 0.0
-    if not uniform:
-        cpsi, spsi = math.cos(x[S_PSI]), math.sin(x[S_PSI])
-    for i in range(4):
-        # wheel positions (docs/model.md section 2)
-        if i < 2:
-            xi = lf
-            yi = 0.5 * df if i == 0 else -0.5 * df
-            lever = h - vp[V_EF]  # -z_i of E3c: CG height above the front roll centre
-            gamma = vp[V_CGF] * phi
-        else:
-            xi = -lr
-            yi = -0.5 * dr if i == 2 else 0.5 * dr
-            lever = h - vp[V_ER]
-            gamma = vp[V_CGR] * phi
-        di = aux[A_DELTA + i]
-        if di == 0.0:  # unsteered wheel: skip two transcendentals, same numbers
-            cd, sd = 1.0, 0.0
-        elif i == 0 and vp[V_CDF] == 0.0:  # front wheels without roll steer: held input
-            cd, sd = u[U_C1], u[U_S1]
-        elif i == 1 and vp[V_CDF] == 0.0:
-            cd, sd = u[U_C2], u[U_S2]
-        else:
-            cd, sd = math.cos(di), math.sin(di)
-        # wheel-centre velocity in the wheel frame (E8 and its lateral companion)
-        ux = vx - yi * r
-        uy = vy + xi * r
-        vxi = ux * cd + uy * sd
-        vyi = -ux * sd + uy * cd
-        # slip ratio (E7), with R the effective rolling radius: a free-rolling wheel has 0
-        den = max(abs(vxi), VX_FLOOR)
-        kappa = (rw * x[S_W1 + i] - vxi) / den
-        # ISO slip angle (E9): atan of the wheel-frame velocity = atan(...) - delta_i
-        # (den > 0, so atan(vyi/den) is atan2(vyi, den), at two thirds of its cost)
-        alpha = math.atan(vyi / den)
-        fz = aux[A_FZ + i]
-        side = vp[V_SIDE_L] if (i == 0 or i == 3) else vp[V_SIDE_R]
-        mu = mu_uniform if uniform else friction_at(rp, x[S_X] + xi * cpsi - yi * spsi, x[S_Y] + xi * spsi + yi * cpsi)
-        aux[A_MU + i] = mu
-        fx, fy = mf_fx_fy(tp, fz, kappa, alpha, gamma, vxi, vp[V_PRES], side, mu)  # E5, E6
-        aux[A_FX + i] = fx
-        aux[A_FY + i] = fy
-        aux[A_KAPPA + i] = kappa
-        aux[A_ALPHA + i] = alpha
-        aux[A_GAMMA + i] = gamma
-        # wheel forces in the body frame (E3a, E3b)
-        fxb = fx * cd - fy * sd
-        fyb = fx * sd + fy * cd
-        sum_fx += fxb
-        sum_fy += fyb
-        mz += xi * fyb - yi * fxb  # E3d
-        mx += lever * fyb          # E3c
+        # --- steer per wheel, roll steer included (E9's -Cdelta phi enters as extra steer) ---
+        aux[A_DELTA + 0] = u[U_D1] + vp[V_CDF] * phi
+        aux[A_DELTA + 1] = u[U_D2] + vp[V_CDF] * phi
+        aux[A_DELTA + 2] = vp[V_CDR] * phi
+        aux[A_DELTA + 3] = vp[V_CDR] * phi
 
-    # roll spring, damper (E4) and the sprung weight's moment when it moves sideways
-    mx += -(vp[V_KF] + vp[V_KR]) * phi - (vp[V_CF] + vp[V_CR]) * p
-    mx += vp[V_GRAV] * vp[V_MS] * G * vp[V_HS] * math.sin(phi)
+        rw = vp[V_RW]
+        sum_fx = 0.0
+        sum_fy = 0.0
+        mz = 0.0
+        mx = 0.0
+        # the road's friction at each contact point (under the wheel centre, roll neglected)
+        mu_uniform, cpsi, spsi = rp[R_FRICTION], 1.0, 0.0
+        if road_varies:
+            cpsi, spsi = math.cos(x[S_PSI]), math.sin(x[S_PSI])
+        for i in range(4):
+            # wheel positions (docs/model.md section 2)
+            if i < 2:
+                xi = lf
+                yi = 0.5 * df if i == 0 else -0.5 * df
+                lever = h - vp[V_EF]  # -z_i of E3c: CG height above the front roll centre
+                gamma = vp[V_CGF] * phi
+            else:
+                xi = -lr
+                yi = -0.5 * dr if i == 2 else 0.5 * dr
+                lever = h - vp[V_ER]
+                gamma = vp[V_CGR] * phi
+            di = aux[A_DELTA + i]
+            if di == 0.0:  # unsteered wheel: skip two transcendentals, same numbers
+                cd, sd = 1.0, 0.0
+            elif i == 0 and vp[V_CDF] == 0.0:  # front wheels without roll steer: held input
+                cd, sd = u[U_C1], u[U_S1]
+            elif i == 1 and vp[V_CDF] == 0.0:
+                cd, sd = u[U_C2], u[U_S2]
+            else:
+                cd, sd = math.cos(di), math.sin(di)
+            # wheel-centre velocity in the wheel frame (E8 and its lateral companion)
+            ux = vx - yi * r
+            uy = vy + xi * r
+            vxi = ux * cd + uy * sd
+            vyi = -ux * sd + uy * cd
+            # slip ratio (E7), with R the effective rolling radius: a free-rolling wheel has 0
+            den = max(abs(vxi), VX_FLOOR)
+            kappa = (rw * x[S_W1 + i] - vxi) / den
+            # ISO slip angle (E9): atan of the wheel-frame velocity = atan(...) - delta_i
+            # (den > 0, so atan(vyi/den) is atan2(vyi, den), at two thirds of its cost)
+            alpha = math.atan(vyi / den)
+            fz = aux[A_FZ + i]
+            side = vp[V_SIDE_L] if (i == 0 or i == 3) else vp[V_SIDE_R]
+            if road_varies:
+                mu = friction_at(rp, x[S_X] + xi * cpsi - yi * spsi, x[S_Y] + xi * spsi + yi * cpsi)
+                aux[A_MU + i] = mu
+                fx, fy = mf_fx_fy(tp, fz, kappa, alpha, gamma, vxi, vp[V_PRES], side, mu)  # E5, E6
+            else:
+                aux[A_MU + i] = mu_uniform
+                fx, fy = mf_fx_fy(tp, fz, kappa, alpha, gamma, vxi, vp[V_PRES], side)  # E5, E6
+            aux[A_FX + i] = fx
+            aux[A_FY + i] = fy
+            aux[A_KAPPA + i] = kappa
+            aux[A_ALPHA + i] = alpha
+            aux[A_GAMMA + i] = gamma
+            # wheel forces in the body frame (E3a, E3b)
+            fxb = fx * cd - fy * sd
+            fyb = fx * sd + fy * cd
+            sum_fx += fxb
+            sum_fy += fyb
+            mz += xi * fyb - yi * fxb  # E3d
+            mx += lever * fyb          # E3c
 
-    aux[A_AX] = sum_fx / m
-    aux[A_AY] = sum_fy / m
-    aux[A_RDOT] = mz / vp[V_IZ]
-    aux[A_PDOT] = mx / vp[V_IX]
+        # roll spring, damper (E4) and the sprung weight's moment when it moves sideways
+        mx += -(vp[V_KF] + vp[V_KR]) * phi - (vp[V_CF] + vp[V_CR]) * p
+        mx += vp[V_GRAV] * vp[V_MS] * G * vp[V_HS] * math.sin(phi)
+
+        aux[A_AX] = sum_fx / m
+        aux[A_AY] = sum_fy / m
+        aux[A_RDOT] = mz / vp[V_IZ]
+        aux[A_PDOT] = mx / vp[V_IX]
+
+    return outputs
 
 
 @njit(inline="always")
@@ -385,30 +400,29 @@ def _locked_axle(x, vp, aux, dx, left, right, t_motor, tb_l, tb_r):
     return t_l - 0.5 * t_motor
 
 
-@njit
-def derivatives(x, u, vp, tp, aux, dx):
-    """Time derivative ``dx`` of the state from :func:`outputs`' ``aux``, the commanded motor
-    torques and the brake demand of ``u`` (E2, E19, E20): the motors (optional lag), the
-    brakes (optional lag), the wheels through the drive layout, the rigid body. Writes the
-    applied torques into ``aux``."""
-    # --- motors: applied torque within the limits (E20), optional first-order lag ---
-    for m in range(N_MOTORS):
-        if vp[V_MPRES + m] == 0.0:
-            aux[A_TQ + m] = 0.0
-            dx[S_TM + m] = 0.0
-            continue
-        w = motor_speed(m, x, S_W1)
-        tc = limit_torque(vp, m, u[U_TCMD + m], w)
-        if vp[V_MTAU + m] > 0.0:
-            t = limit_torque(vp, m, x[S_TM + m], w)
-            dx[S_TM + m] = (tc - x[S_TM + m]) / vp[V_MTAU + m]
-        else:
-            t = tc
-            dx[S_TM + m] = 0.0
-        aux[A_TQ + m] = t
+@njit(inline="always")
+def _motor(x, u, vp, aux, dx, m):
+    """Motor ``m``'s applied torque within its limits (E20), through an optional first-order
+    lag."""
+    w = motor_speed(m, x, S_W1)
+    tc = limit_torque(vp, m, u[U_TCMD + m], w)
+    if vp[V_MTAU + m] > 0.0:
+        t = limit_torque(vp, m, x[S_TM + m], w)
+        dx[S_TM + m] = (tc - x[S_TM + m]) / vp[V_MTAU + m]
+    else:
+        t = tc
+        dx[S_TM + m] = 0.0
+    aux[A_TQ + m] = t
 
-    # --- friction brakes: demand x the wheel's share, optional first-order lag ---
+
+@njit(inline="always")
+def _brakes(x, u, vp, aux, dx):
+    """Friction brakes: the demand times each wheel's share, optional first-order lag."""
     for i in range(4):
+        if u[U_BRAKE] == 0.0 and x[S_TB + i] == 0.0:  # released (the common case): nothing to lag
+            dx[S_TB + i] = 0.0
+            aux[A_TBRK + i] = 0.0
+            continue
         if vp[V_BTAU] > 0.0:
             target = u[U_BRAKE] * (vp[V_BMAXF] if i < 2 else vp[V_BMAXR])
             dx[S_TB + i] = (target - x[S_TB + i]) / vp[V_BTAU]
@@ -416,47 +430,51 @@ def derivatives(x, u, vp, tp, aux, dx):
             dx[S_TB + i] = 0.0
         aux[A_TBRK + i] = brake_capacity(x, u, vp, i)
 
-    # --- wheel spin (E19) through the drive layout ---
-    for a in range(2):
-        left, right = AXLE_WHEELS[a]
-        tb_l, tb_r = aux[A_TBRK + left], aux[A_TBRK + right]
-        transfer = 0.0
-        if vp[V_AXDRIVE + a] != AXLE_DIFF:  # wheel motors, or no motor: each wheel on its own
-            _free_wheel(x, vp, aux, dx, left, aux[A_TQ + left], tb_l)
-            _free_wheel(x, vp, aux, dx, right, aux[A_TQ + right], tb_r)
-        else:
-            t_motor = aux[A_TQ + 4 + a]
-            kind = vp[V_DIFF + a]
-            if kind == DIFF_LOCKED:
-                transfer = _locked_axle(x, vp, aux, dx, left, right, t_motor, tb_l, tb_r)
-            elif kind == DIFF_OPEN:
-                _free_wheel(x, vp, aux, dx, left, 0.5 * t_motor, tb_l)
-                _free_wheel(x, vp, aux, dx, right, 0.5 * t_motor, tb_r)
-            else:  # limited slip: the clutch carries up to preload + locking |T|
-                capacity = vp[V_DPRE + a] + vp[V_DLOCK + a] * abs(t_motor)
-                rigid = False
-                if x[S_LOCK + a] >= 0.5:  # stuck: locked, as long as the clutch can hold it
-                    transfer = _locked_axle(x, vp, aux, dx, left, right, t_motor, tb_l, tb_r)
-                    rigid = abs(transfer) <= capacity
-                    if not rigid:  # it cannot: it slips, passing all it can
-                        transfer = capacity if transfer > 0.0 else -capacity
-                else:  # slipping: the clutch drags the faster wheel towards the slower
-                    slip = x[S_W1 + left] - x[S_W1 + right]
-                    transfer = -capacity if slip > 0.0 else (capacity if slip < 0.0 else 0.0)
-                if not rigid:
-                    _free_wheel(x, vp, aux, dx, left, 0.5 * t_motor + transfer, tb_l)
-                    _free_wheel(x, vp, aux, dx, right, 0.5 * t_motor - transfer, tb_r)
-        aux[A_TRANSFER + a] = transfer
 
+@njit(inline="always")
+def _axle(x, vp, aux, dx, a, left, right, drive, diff):
+    """Wheel spin (E19) of axle ``a`` (wheels ``left``, ``right``) as it is driven: ``drive``
+    (undriven, wheel motors, axle motor) and ``diff`` (DIFF_*) are constants of the layout.
+    Returns the torque the differential passes from the right to the left wheel."""
+    tb_l, tb_r = aux[A_TBRK + left], aux[A_TBRK + right]
+    if drive != AXLE_DIFF:  # wheel motors, or no motor: each wheel on its own
+        _free_wheel(x, vp, aux, dx, left, aux[A_TQ + left], tb_l)
+        _free_wheel(x, vp, aux, dx, right, aux[A_TQ + right], tb_r)
+        return 0.0
+    t_motor = aux[A_TQ + MOT_FRONT + a]
+    if diff == DIFF_LOCKED:
+        return _locked_axle(x, vp, aux, dx, left, right, t_motor, tb_l, tb_r)
+    if diff == DIFF_OPEN:
+        _free_wheel(x, vp, aux, dx, left, 0.5 * t_motor, tb_l)
+        _free_wheel(x, vp, aux, dx, right, 0.5 * t_motor, tb_r)
+        return 0.0
+    # limited slip: the clutch holds a torque difference between the wheels of up to
+    # preload + locking |T| (so T_high / T_low <= TBR without preload), i.e. it passes up to
+    # half of that from one wheel to the other
+    capacity = 0.5 * (vp[V_DPRE + a] + vp[V_DLOCK + a] * abs(t_motor))
+    if x[S_LOCK + a] >= 0.5:  # stuck: locked, as long as the clutch can hold it
+        transfer = _locked_axle(x, vp, aux, dx, left, right, t_motor, tb_l, tb_r)
+        if abs(transfer) <= capacity:
+            return transfer
+        transfer = capacity if transfer > 0.0 else -capacity  # it cannot: it slips, passing all it can
+    else:  # slipping: the clutch drags the faster wheel towards the slower
+        slip = x[S_W1 + left] - x[S_W1 + right]
+        transfer = -capacity if slip > 0.0 else (capacity if slip < 0.0 else 0.0)
+    _free_wheel(x, vp, aux, dx, left, 0.5 * t_motor + transfer, tb_l)
+    _free_wheel(x, vp, aux, dx, right, 0.5 * t_motor - transfer, tb_r)
+    return transfer
+
+
+@njit(inline="always")
+def _body(x, vp, aux, dx):
+    """The rigid body (E2), the global pose and the lagged accelerations of E10."""
     vx, vy, r = x[S_VX], x[S_VY], x[S_R]
     ax, ay = aux[A_AX], aux[A_AY]
-    # rigid body (E2)
     dx[S_VX] = ax + r * vy
     dx[S_VY] = ay - r * vx
     dx[S_R] = aux[A_RDOT]
     dx[S_PHI] = x[S_P]
     dx[S_P] = aux[A_PDOT]
-    # global pose
     psi = x[S_PSI]
     dx[S_X] = vx * math.cos(psi) - vy * math.sin(psi)
     dx[S_Y] = vx * math.sin(psi) + vy * math.cos(psi)
@@ -464,17 +482,9 @@ def derivatives(x, u, vp, tp, aux, dx):
     # accelerations seen by the load transfer, lagged (module docstring)
     dx[S_AX] = (ax - x[S_AX]) / vp[V_TAUA]
     dx[S_AY] = (ay - x[S_AY]) / vp[V_TAUA]
-    for a in range(2):  # the clutch's stick/slip mode changes only between steps (end_step)
-        dx[S_LOCK + a] = 0.0
 
 
-@njit
-def vehicle_rhs(x, u, vp, tp, rp, dx, aux):
-    """The whole right-hand side: :func:`outputs` then :func:`derivatives`. Time
-    derivative ``dx`` of the state ``x`` under inputs ``u`` on the road ``rp``; fills ``aux``."""
-    outputs(x, u, vp, tp, rp, aux)
-    derivatives(x, u, vp, tp, aux, dx)
-
+outputs = _make_outputs(False)  # on a uniform road
 
 UNIFORM_ROAD = UniformRoad().packed()
 """The packed road of the tyre as scaled, everywhere: for evaluating the right-hand side on
@@ -512,9 +522,10 @@ def loss_cause(x, aux, lim, drv):
         if not math.isfinite(x[i]):
             return CAUSE_NONFINITE
     vx, vx_target = x[S_VX], drv[D_VX_TARGET]
-    if vx < V_MIN_VALID and (vx_target == 0.0 or drv[D_BRAKE] > 0.0):
+    braking = drv[D_BRAKE] > 0.0
+    if vx < V_MIN_VALID and (vx_target == 0.0 or braking):
         return CAUSE_STOPPED  # the driver brought it to rest: the end of the run, not a loss
-    if vx < max(lim[LIM_VX_FRAC] * vx_target, V_MIN_VALID):
+    if vx < V_MIN_VALID or (vx < lim[LIM_VX_FRAC] * vx_target and not braking):  # braking is meant to slow it
         return CAUSE_SPEED
     if abs(x[S_R]) > lim[LIM_YAW]:
         return CAUSE_SPIN
@@ -553,61 +564,152 @@ def _stops(x, x0, u, vp, aux, h, wheels_l, wheels_r):
     wheels of a locked axle) comes to rest within the step of ``h`` s that led from ``x0``
     to ``x``: its speed crossed zero, or is so small that the brake, holding against the rest
     of the torque, takes it to zero in less than a step."""
-    tb, n, j = 0.0, 0.0, 0.0
+    tb = brake_capacity(x, u, vp, wheels_l)
+    if wheels_r != wheels_l:
+        tb += brake_capacity(x, u, vp, wheels_r)
     w, w0 = x[S_W1 + wheels_l], x0[S_W1 + wheels_l]
+    if tb == 0.0 or w == 0.0:  # no brake on it (the common case), or held already
+        return False
+    n, j = 0.0, 0.0
     for i in (wheels_l, wheels_r):
-        tb += brake_capacity(x, u, vp, i)
         rr = vp[V_ARR] * aux[A_FZ + i] * w / max(abs(w), 1.0)
         n += aux[A_TDRV + i] - aux[A_FX + i] * vp[V_RW] - rr
         j += vp[V_JF] if i < 2 else vp[V_JR]
         if wheels_l == wheels_r:
             break
-    if tb == 0.0 or w == 0.0:
-        return False
     if w * w0 < 0.0:
         return True
     return abs(n) < tb and abs(w) * j <= (tb - abs(n)) * h
 
 
-@njit
-def end_step(x, x0, u, vp, aux, h):
-    """After each integration step of ``h`` s from ``x0``, the events the smooth equations
-    cannot carry: a braked wheel (or a locked pair) that comes to rest within the step stops
-    there and is held; a limited-slip clutch whose two sides meet grabs (the two wheel speeds
-    become their mean, the relative energy is lost in the clutch, as when a real clutch
-    locks), one that was stuck and now slips lets go. Without a motor lag the torque states
-    record what was applied (E20)."""
-    for m in range(N_MOTORS):
-        if vp[V_MPRES + m] != 0.0 and vp[V_MTAU + m] <= 0.0:
-            x[S_TM + m] = aux[A_TQ + m]
-    for a in range(2):
-        left, right = AXLE_WHEELS[a]
-        diff = vp[V_DIFF + a] if vp[V_AXDRIVE + a] == AXLE_DIFF else DIFF_NONE
-        if diff == DIFF_LSD:
-            slip0 = x0[S_W1 + left] - x0[S_W1 + right]
-            slip = x[S_W1 + left] - x[S_W1 + right]
-            if x[S_LOCK + a] >= 0.5 and slip != 0.0:
-                x[S_LOCK + a] = 0.0
-            elif x[S_LOCK + a] < 0.5 and (slip == 0.0 or slip * slip0 < 0.0):
-                w = 0.5 * (x[S_W1 + left] + x[S_W1 + right])  # equal inertias on an axle
-                x[S_W1 + left] = w
-                x[S_W1 + right] = w
-                x[S_LOCK + a] = 1.0
-        rigid = diff == DIFF_LOCKED or (diff == DIFF_LSD and x[S_LOCK + a] >= 0.5)
-        if rigid:
-            if _stops(x, x0, u, vp, aux, h, left, right):
-                x[S_W1 + left] = 0.0
-                x[S_W1 + right] = 0.0
-        else:
-            for i in (left, right):
-                if _stops(x, x0, u, vp, aux, h, i, i):
-                    x[S_W1 + i] = 0.0
+@njit(inline="always")
+def _axle_events(x, x0, u, vp, aux, h, a, left, right, diff, brakes):
+    """After a step, the events of axle ``a`` (``diff`` and ``brakes`` constants of the
+    layout): a limited-slip clutch whose two sides meet grabs (the wheel speeds become their
+    mean: equal inertias on an axle; the relative energy is lost in the clutch, as when a real
+    clutch locks), one that was stuck and now slips lets go; a braked wheel (or a locked
+    pair) that comes to rest within the step stops there and is held."""
+    if diff == DIFF_LSD:
+        slip0 = x0[S_W1 + left] - x0[S_W1 + right]
+        slip = x[S_W1 + left] - x[S_W1 + right]
+        if x[S_LOCK + a] >= 0.5 and slip != 0.0:
+            x[S_LOCK + a] = 0.0
+        elif x[S_LOCK + a] < 0.5 and (slip == 0.0 or slip * slip0 < 0.0):
+            w = 0.5 * (x[S_W1 + left] + x[S_W1 + right])
+            x[S_W1 + left] = w
+            x[S_W1 + right] = w
+            x[S_LOCK + a] = 1.0
+    if not brakes:
+        return
+    if diff == DIFF_LOCKED or (diff == DIFF_LSD and x[S_LOCK + a] >= 0.5):
+        if _stops(x, x0, u, vp, aux, h, left, right):
+            x[S_W1 + left] = 0.0
+            x[S_W1 + right] = 0.0
+        return
+    for i in (left, right):
+        if _stops(x, x0, u, vp, aux, h, i, i):
+            x[S_W1 + i] = 0.0
 
 
-ROLL_MODEL = Plant(outputs=outputs, derivatives=derivatives, apply_driver=apply_driver,
-                   apply_command=apply_command, measure=measure, loss_cause=loss_cause,
-                   stiffness=spin_mode_rate, end_step=end_step)
-"""The paper's car as a :class:`~evdiff.models.plant.Plant`: the nonlinear roll model."""
+class DriveLayout(NamedTuple):
+    """What of the drive layout the compiled model is specialised on: the motor slots the car
+    has, how each axle is driven (AXLE_*) and by which differential (DIFF_*), and whether it
+    has friction brakes. The values (powers, preloads, ...) stay in the vehicle block."""
+
+    motors: tuple
+    front: int
+    rear: int
+    front_diff: int
+    rear_diff: int
+    brakes: bool
+
+
+def drive_layout(vehicle, braking: bool = True) -> DriveLayout:
+    """The :class:`DriveLayout` of ``vehicle``; ``braking`` False: its friction brakes are
+    never asked for in this run (the brake code is left out)."""
+    d = _pack_drive(vehicle.powertrain)
+    return DriveLayout(motors=tuple(MOTORS.index(m) for m in vehicle.powertrain.motor_names),
+                       front=int(d["axle_front_drive"]), rear=int(d["axle_rear_drive"]),
+                       front_diff=int(d["diff_front_type"]) if d["axle_front_drive"] == AXLE_DIFF else DIFF_NONE,
+                       rear_diff=int(d["diff_rear_type"]) if d["axle_rear_drive"] == AXLE_DIFF else DIFF_NONE,
+                       brakes=vehicle.brakes is not None and braking)
+
+
+@functools.cache
+def roll_model(layout: DriveLayout, road_varies: bool = False) -> Plant:
+    """The nonlinear roll model of a drive layout as a :class:`~evdiff.models.plant.Plant`:
+    the right-hand side is written once (above), and compiled per layout (and for a uniform
+    or a varying road), so a car pays only for the motors, differentials, brakes and road it
+    has."""
+    motors, brakes = layout.motors, layout.brakes
+    outputs = _make_outputs(road_varies)
+    front, rear, front_diff, rear_diff = layout.front, layout.rear, layout.front_diff, layout.rear_diff
+
+    @njit
+    def derivatives(x, u, vp, tp, aux, dx):
+        """Time derivative ``dx`` of the state from :func:`outputs`' ``aux``, the commanded
+        motor torques and the brake demand of ``u`` (E2, E19, E20): the motors (optional
+        lag), the brakes (optional lag), the wheels through the drive layout, the rigid
+        body. Writes the applied torques into ``aux``. (A motor slot the car has not is never
+        written: its entries stay 0.)"""
+        for m in motors:
+            _motor(x, u, vp, aux, dx, m)
+        if brakes:
+            _brakes(x, u, vp, aux, dx)
+        aux[A_TRANSFER + 0] = _axle(x, vp, aux, dx, 0, 0, 1, front, front_diff)
+        aux[A_TRANSFER + 1] = _axle(x, vp, aux, dx, 1, 3, 2, rear, rear_diff)
+        _body(x, vp, aux, dx)
+
+    @njit
+    def end_step(x, x0, u, vp, aux, h):
+        """After each integration step of ``h`` s from ``x0``, the events the smooth
+        equations cannot carry (:func:`_axle_events`); without a motor lag the torque states
+        record what was applied (E20)."""
+        for m in motors:
+            if vp[V_MTAU + m] <= 0.0:
+                x[S_TM + m] = aux[A_TQ + m]
+        _axle_events(x, x0, u, vp, aux, h, 0, 0, 1, front_diff, brakes)
+        _axle_events(x, x0, u, vp, aux, h, 1, 3, 2, rear_diff, brakes)
+
+    return Plant(outputs=outputs, derivatives=derivatives, apply_driver=apply_driver,
+                 apply_command=apply_command, measure=measure, loss_cause=loss_cause,
+                 stiffness=spin_mode_rate, end_step=end_step)
+
+
+def plant_for(vehicle, road=None, braking: bool = True) -> Plant:
+    """The compiled model of ``vehicle``'s drive layout on ``road`` (an
+    :mod:`evdiff.roads` road; default uniform), with its friction brakes unless ``braking``
+    is False (a run whose driver never brakes). Evaluate it with :func:`tyre_params`."""
+    return roll_model(drive_layout(vehicle, braking), road is not None and road.kind != "uniform")
+
+
+def tyre_params(tyre, road=None) -> np.ndarray:
+    """The tyre coefficients the model is evaluated with on ``road``: on a uniform road its
+    friction factor scales LMUX and LMUY (as the per-wheel factor would, to rounding)."""
+    if road is None or road.kind != "uniform" or road.friction == 1.0:
+        return tyre.params
+    return tyre.with_scaling(LMUX=tyre.coefficient("LMUX") * road.friction,
+                             LMUY=tyre.coefficient("LMUY") * road.friction).params
+
+
+@functools.cache
+def _rhs(plant: Plant):
+    outputs_, derivatives_ = plant.outputs, plant.derivatives
+
+    @njit
+    def rhs(x, u, vp, tp, rp, dx, aux):
+        outputs_(x, u, vp, tp, rp, aux)
+        derivatives_(x, u, vp, tp, aux, dx)
+
+    return rhs
+
+
+def rhs_for(vehicle, road=None):
+    """The whole right-hand side of ``vehicle``'s model on ``road`` (default uniform),
+    ``rhs(x, u, vp, tp, rp, dx, aux)``: the outputs, then the layout's derivatives. Time
+    derivative ``dx`` of the state ``x`` under inputs ``u`` on the packed road ``rp``, with
+    ``tp`` from :func:`tyre_params`; fills ``aux``."""
+    return _rhs(plant_for(vehicle, road))
 
 
 @njit

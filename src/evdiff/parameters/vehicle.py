@@ -128,14 +128,16 @@ class Motors(_Section):
 class Differential(_Section):
     """The differential between an axle motor and its two wheels, modelled on the two
     wheel spins (docs/model.md section 3): ``open`` (equal torques), ``locked`` (a spool:
-    one spin for both wheels), ``limited-slip`` (a clutch pack that carries up to
-    ``preload_Nm + locking_coefficient |T_motor|`` between the wheels; give the locking
-    coefficient or the torque-bias ratio TBR, c = (TBR - 1)/(TBR + 1))."""
+    one spin for both wheels), ``limited-slip`` (a clutch pack that holds a torque
+    difference between the wheels of up to ``preload_Nm + locking_coefficient |T_motor|``;
+    give the locking coefficient or the torque-bias ratio TBR = T_high / T_low without
+    preload, c = (TBR - 1)/(TBR + 1))."""
 
     type: Literal["open", "locked", "limited-slip"]
-    preload_Nm: float | None = Field(default=None, ge=0, description="clutch torque with no drive torque (limited-slip)")
+    preload_Nm: float | None = Field(default=None, ge=0, le=1e4,
+                                     description="wheel torque difference the clutch holds with no drive torque (limited-slip)")
     locking_coefficient: float | None = Field(default=None, ge=0, lt=1,
-                                              description="clutch torque per N m of drive torque (limited-slip)")
+                                              description="torque difference it holds per N m of drive torque (limited-slip)")
     torque_bias_ratio: float | None = Field(default=None, ge=1, le=20,
                                             description="largest ratio of the two wheel torques (limited-slip)")
 

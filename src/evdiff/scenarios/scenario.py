@@ -133,6 +133,12 @@ class Scenario(BaseModel):
         return driver_module(self.driver).pack(self)
 
     @property
+    def may_brake(self) -> bool:
+        """Whether the driver may ask for the friction brakes in this scenario (the
+        open-loop driver: only with a brake profile; another driver decides by the car)."""
+        return self.brake_profile is not None or self.driver != "open-loop"
+
+    @property
     def drive(self):
         """The compiled driver kernel ``drive(dp, x, t, drv)``."""
         return driver_module(self.driver).drive

@@ -58,9 +58,6 @@ class StabilityLimits:
             "slip_ratio_lock": self.slip_ratio_lock, "slip_ratio_flare": self.slip_ratio_flare})
 
 
-PLANT = V.ROLL_MODEL
-
-
 def motor_commands(vehicle) -> tuple[tuple[int, str], ...]:
     """(index in :data:`~evdiff.models.layout.COMMAND`, name) of each motor the car has: the
     torques a controller returns by name."""
@@ -82,7 +79,7 @@ def command_vector(torques, controller_name: str, t: float, out: np.ndarray, mot
     wanted = ", ".join(f"'{n}': ..." for n in names)
     raise EvdiffInputError(
         f"controller {controller_name} returned {torques!r} at t = {t:.3f} s; step() returns the torque of each "
-        f"motor by name, {{{wanted}}} (N m at the wheel; this car's motors are {', '.join(names)})")
+        f"motor by name, {{{wanted}}} (N m at the wheel, an axle motor's at the axle; this car's motors are {', '.join(names)})")
 
 
 class Simulation:
@@ -139,7 +136,8 @@ class Simulation:
         self.limits = limits or StabilityLimits()
         self.tyre = self.vehicle.magic_formula()
         self.vp = V.pack_vehicle(self.vehicle, self.tyre)
-        self.tp = self.tyre.params
+        self.tp = V.tyre_params(self.tyre, self.scenario.road)
+        self.plant = V.plant_for(self.vehicle, self.scenario.road, braking=self.scenario.may_brake)
         builtin = isinstance(self.controller, BuiltinController)
         if builtin:
             self.controller.check_vehicle(self.vehicle)  # before anything runs: a layout it cannot drive
@@ -172,7 +170,7 @@ class Simulation:
 
     def stepper(self, ws: Workspace) -> Stepper:
         """This run sample by sample (see :class:`~evdiff.simulation.loop.Stepper`)."""
-        return Stepper(PLANT, self.scenario.drive, ws, self.vp, self.tp, self.scenario.road.packed(),
+        return Stepper(self.plant, self.scenario.drive, ws, self.vp, self.tp, self.scenario.road.packed(),
                        self.scenario.packed(), self.limits.packed(), self.settings())
 
     def solve(self) -> Solution:
@@ -185,7 +183,7 @@ class Simulation:
         self.controller.reset(vehicle=self.vehicle, sample_time_s=self.ts, trim_torque_Nm=trim)
         if self.compiled:
             c = self.controller
-            run_compiled(PLANT, self.scenario.drive, c.kernel, ws, self.vp, self.tp, self.scenario.road.packed(),
+            run_compiled(self.plant, self.scenario.drive, c.kernel, ws, self.vp, self.tp, self.scenario.road.packed(),
                          self.scenario.packed(), c.cp, c.cs,
                          self.limits.packed(), self.settings())
         else:

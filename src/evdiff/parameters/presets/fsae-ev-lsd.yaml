@@ -53,8 +53,8 @@ powertrain:
   differentials:
     rear:
       type: limited-slip      # a clutch-pack (plate) LSD, the kind FSAE cars run
-      preload_Nm: 30.0        # not given: clutch torque between the half-shafts with no drive torque, at the wheels; FSAE plate LSDs are set at ~10-40 N m, enough to keep an unloaded inner wheel turning
-      torque_bias_ratio: 2.5  # not given: the faster wheel gets at least 1/2.5 of the slower's torque (locking coefficient 0.43), a mid ramp setting of such a differential
+      preload_Nm: 30.0        # not given: the wheel torque difference the clutch holds with no drive torque; FSAE plate LSDs are set at ~10-40 N m, enough to keep an unloaded inner wheel turning
+      torque_bias_ratio: 2.5  # not given: the wheel that grips may get up to 2.5 times the torque of the other (locking coefficient 0.43), a mid ramp setting of such a differential
 
 brakes:                     # not in the paper (its tests hold speed); for braking manoeuvres
   max_torque_Nm: 2000.0     # not given: the four wheels together at full pedal; enough to lock every wheel on the rig-grip tyre (mu ~2.5 x 318 kg x 9.81 x 0.218 m ~ 1700 N m), as a race car's brakes are sized to
