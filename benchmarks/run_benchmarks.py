@@ -133,7 +133,7 @@ def bench_rhs(vehicle, sol, repeats: int = 7) -> dict:
     from evdiff.models import layout as L
     from evdiff.models import vehicle as V
 
-    rhs = V.rhs_for(vehicle)
+    rhs = V.rhs_for(vehicle, braking=False)  # the model the run itself ran: no braking in it
 
     @njit(cache=False)
     def evaluate_all(xs, us, vp, tp, rp, dx, aux):
@@ -145,8 +145,12 @@ def bench_rhs(vehicle, sol, repeats: int = 7) -> dict:
 
     tyre = vehicle.magic_formula()
     vp, tp = V.pack_vehicle(vehicle, tyre), tyre.params
-    xs = np.ascontiguousarray(sol.log[:, L.L_STATE:L.L_STATE + L.N_STATE])
-    us = np.ascontiguousarray(sol.log[:, L.L_INPUT:L.L_INPUT + L.N_INPUT])
+    xs = np.ascontiguousarray(sol.vectors(L.STATE))
+    us = np.ascontiguousarray(sol.vectors(L.INPUT))
+    drv = np.zeros(L.DRIVER.size)
+    for k in range(len(us)):  # the held steer's cosines, which the log leaves out
+        drv[L.D_STEER] = us[k, L.U_DELTA]
+        V.apply_driver(us[k], vp, drv)
     dx, aux = np.zeros(L.N_STATE), np.zeros(L.N_AUX)
     rp = V.UNIFORM_ROAD
     evaluate_all(xs, us, vp, tp, rp, dx, aux)

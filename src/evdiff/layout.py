@@ -61,6 +61,7 @@ class Layout:
                  blocks: Mapping[str, int] | None = None):
         self.title = title
         self.rows: tuple[Row, ...] = tuple(rows)
+        self._names = tuple(r.name for r in self.rows)
         self._index: dict[str, int] = {}
         for i, row in enumerate(self.rows):
             if row.name in self._index:
@@ -83,7 +84,7 @@ class Layout:
 
     @property
     def names(self) -> tuple[str, ...]:
-        return tuple(r.name for r in self.rows)
+        return self._names
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -155,9 +156,11 @@ class Layout:
         given = table if isinstance(table, Mapping) else ({} if table is None else
                                                           {self.tables[0].count if self.tables else "": table})
         filled = {n for t in self.tables for n in (t.count, t.offset) if n is not None}
-        names = set(values)
-        missing = [n for n in self.names if n not in names and n not in filled]
-        unknown = sorted(names - set(self.names))
+        if len(values) + len(filled) != len(self._names) or any(n not in self._index for n in values):
+            missing = [n for n in self._names if n not in values and n not in filled]
+            unknown = sorted(set(values) - set(self._names))
+        else:
+            missing = unknown = None
         if missing or unknown:
             parts = ([f"missing {', '.join(missing)}"] if missing else []) + \
                     ([f"unknown {', '.join(unknown)}"] if unknown else [])

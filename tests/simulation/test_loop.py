@@ -75,16 +75,20 @@ def test_measurement_is_taken_from_the_state_at_the_sample_instant(fsae):
     sol = sim.solve()
     assert len(seen) == len(sol) - 1  # one measurement per sample, the end row has none
     vp, tp = sim.vp, sim.tp
-    u, aux, dx = np.zeros(L.N_INPUT), np.zeros(L.N_AUX), np.zeros(L.N_STATE)
+    aux, dx = np.zeros(L.N_AUX), np.zeros(L.N_STATE)
+    states, inputs = sol.vectors(L.STATE), sol.vectors(L.INPUT)
+    rhs = V.rhs_for(fsae)
+    logged_aux = [(i, r.name) for i, r in enumerate(L.AUX) if r.name in sol.columns]
     worst = {"ay": 0.0, "fz": 0.0}
     for k in range(0, len(seen), 37):
-        row = sol.log[k]
-        x = row[L.L_STATE:L.L_STATE + L.N_STATE].copy()
-        u[:] = row[L.L_INPUT:L.L_INPUT + L.N_INPUT]
-        V.rhs_for(fsae)(x, u, vp, tp, sim.scenario.road.packed(), dx, aux)  # a fresh evaluation of sample k
-        assert seen[k]["t_s"] == row[L.L_T]
+        x, u = states[k].copy(), inputs[k].copy()
+        drv = L.DRIVER.pack({"steer_rad": u[L.U_DELTA], "vx_target_mps": 15.0, "brake_demand": u[L.U_BRAKE]})
+        V.apply_driver(u, vp, drv)  # the held steer's cosines, which the log leaves out
+        rhs(x, u, vp, tp, sim.rp, dx, aux)  # a fresh evaluation of the state of sample k
+        assert seen[k]["t_s"] == sol.t[k]
         assert seen[k]["ay_mps2"] == aux[L.A_AY] and seen[k]["ax_mps2"] == aux[L.A_AX]
-        np.testing.assert_array_equal(row[L.L_AUX:L.L_AUX + L.N_AUX], aux)  # loads, slips, forces
+        for i, name in logged_aux:  # loads, slips, forces, torques
+            assert sol[name][k] == aux[i], name
         worst["ay"] = max(worst["ay"], abs(aux[L.A_AY]))
         worst["fz"] = max(worst["fz"], np.ptp(aux[L.A_FZ:L.A_FZ + 4]))
     assert worst["ay"] > 5.0 and worst["fz"] > 300.0  # a manoeuvre, not a trivial zero

@@ -176,14 +176,13 @@ class BuiltinController:
 
     # -- the controller interface ---------------------------------------------------------
     def reset(self, *, vehicle, sample_time_s: float | None = None, trim_torque_Nm: float = 0.0) -> None:
-        from evdiff.models.vehicle import pack_vehicle
-
-        key = (vehicle, sample_time_s)
-        if self.cp is None or self._packed_for != key:  # the gain schedule costs ~10 ms: once
-            self.cp = self.packed(vehicle, sample_time_s)
-            self.vp = pack_vehicle(vehicle, vehicle.magic_formula())
+        done = self._packed_for
+        if self.cp is None or not (done[0] is vehicle or done[0] == vehicle) or done[1] != sample_time_s:
+            self.cp = self.packed(vehicle, sample_time_s)  # the gain schedule costs ~10 ms: once
+            self.vp = None  # packed when the Python step needs it (the compiled loop has its own)
             self._motors = vehicle.powertrain.motor_names
-            self._packed_for = key
+            self._vehicle = vehicle
+            self._packed_for = (vehicle, sample_time_s)
         self.cs[:] = 0.0
         for name, value in self.initial_state(trim_torque_Nm).items():
             self.cs[self.STATE[name]] = value
@@ -192,6 +191,10 @@ class BuiltinController:
     def step(self, measurement: Measurement) -> dict[str, float]:
         if self.cp is None:
             raise RuntimeError(f"{type(self).__name__}.step() called before reset()")
+        if self.vp is None:
+            from evdiff.models.vehicle import pack_vehicle
+
+            self.vp = pack_vehicle(self._vehicle, self._vehicle.magic_formula())
         self.kernel(self.cp, self.cs, self.vp, measurement.array, self._cmd)
         return command_dict(self._cmd, self._motors)
 

@@ -42,3 +42,11 @@ class Plant(NamedTuple):
     end_step: Callable
     """``end_step(x, x0, u, vp, aux, h)``: after each integration step of ``h`` s from ``x0``,
     the events the smooth equations cannot carry (a wheel braked to rest, a clutch that grabs)."""
+    step_events: bool = True
+    """False if ``end_step`` never reads ``x0`` (the loop then does not keep it)."""
+    logged: tuple = ()
+    """Names of the :data:`~evdiff.models.layout.LOG` rows a run of this plant writes (the
+    time first); the others it leaves out of its log."""
+    fixed: tuple = ()
+    """Signals the plant holds fixed in such a run (not logged; the simulation knows their
+    value: brakes never applied, a uniform road's friction)."""

@@ -36,7 +36,7 @@ from evdiff.models.layout import (
     V_AXDRIVE, V_BMAXF, V_BMAXR, V_BTAU, V_CDF, V_CDR, V_CF, V_CGF, V_CGR, V_CR, V_DF, V_DIFF, V_DLOCK, V_DPRE,
     V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF, V_HUR, V_IX, V_IZ, V_JF, V_JR, V_KF, V_KR, V_LF, V_LR, V_M,
     V_MPMAX, V_MPRES, V_MREGEN, V_MS, V_MTAU, V_MTCAP, V_MUF, V_MUR, V_PRES, V_RW, V_SIDE_L, V_SIDE_R, V_TAUA,
-    VEHICLE,
+    VEHICLE, LOG,
 )
 from evdiff.models.plant import Plant
 from evdiff.roads import UniformRoad
@@ -213,14 +213,6 @@ def apply_driver(u, vp, drv):
     u[U_DELTA] = delta
     u[U_D1], u[U_C1], u[U_S1], u[U_D2], u[U_C2], u[U_S2] = front_steer(vp, delta)
     u[U_BRAKE] = min(max(drv[D_BRAKE], 0.0), 1.0)
-
-
-@njit
-def apply_command(u, vp, cmd):
-    """The motor torque command (:data:`~evdiff.models.layout.COMMAND`) into the input; a
-    slot the car has no motor for asks for nothing."""
-    for m in range(N_MOTORS):
-        u[U_TCMD + m] = cmd[C_TM + m] if vp[V_MPRES + m] != 0.0 else 0.0
 
 
 @functools.cache
@@ -432,12 +424,17 @@ def _brakes(x, u, vp, aux, dx):
 
 
 @njit(inline="always")
-def _axle(x, vp, aux, dx, a, left, right, drive, diff):
+def _axle(x, vp, aux, dx, a, left, right, drive, diff, brakes):
     """Wheel spin (E19) of axle ``a`` (wheels ``left``, ``right``) as it is driven: ``drive``
-    (undriven, wheel motors, axle motor) and ``diff`` (DIFF_*) are constants of the layout.
-    Returns the torque the differential passes from the right to the left wheel."""
-    tb_l, tb_r = aux[A_TBRK + left], aux[A_TBRK + right]
-    if drive != AXLE_DIFF:  # wheel motors, or no motor: each wheel on its own
+    (undriven, wheel motors, axle motor), ``diff`` (DIFF_*) and ``brakes`` are constants of
+    the layout. Returns the torque the differential passes from the right to the left wheel."""
+    tb_l = aux[A_TBRK + left] if brakes else 0.0
+    tb_r = aux[A_TBRK + right] if brakes else 0.0
+    if drive == AXLE_UNDRIVEN:  # free-rolling wheels
+        _free_wheel(x, vp, aux, dx, left, 0.0, tb_l)
+        _free_wheel(x, vp, aux, dx, right, 0.0, tb_r)
+        return 0.0
+    if drive != AXLE_DIFF:  # a motor per wheel: each wheel on its own
         _free_wheel(x, vp, aux, dx, left, aux[A_TQ + left], tb_l)
         _free_wheel(x, vp, aux, dx, right, aux[A_TQ + right], tb_r)
         return 0.0
@@ -656,8 +653,8 @@ def roll_model(layout: DriveLayout, road_varies: bool = False) -> Plant:
             _motor(x, u, vp, aux, dx, m)
         if brakes:
             _brakes(x, u, vp, aux, dx)
-        aux[A_TRANSFER + 0] = _axle(x, vp, aux, dx, 0, 0, 1, front, front_diff)
-        aux[A_TRANSFER + 1] = _axle(x, vp, aux, dx, 1, 3, 2, rear, rear_diff)
+        aux[A_TRANSFER + 0] = _axle(x, vp, aux, dx, 0, 0, 1, front, front_diff, brakes)
+        aux[A_TRANSFER + 1] = _axle(x, vp, aux, dx, 1, 3, 2, rear, rear_diff, brakes)
         _body(x, vp, aux, dx)
 
     @njit
@@ -671,9 +668,42 @@ def roll_model(layout: DriveLayout, road_varies: bool = False) -> Plant:
         _axle_events(x, x0, u, vp, aux, h, 0, 0, 1, front_diff, brakes)
         _axle_events(x, x0, u, vp, aux, h, 1, 3, 2, rear_diff, brakes)
 
+    @njit
+    def apply_command(u, vp, cmd):
+        """The motor torque command (:data:`~evdiff.models.layout.COMMAND`) into the input:
+        the car's motors' (the other slots stay 0)."""
+        for m in motors:
+            u[U_TCMD + m] = cmd[C_TM + m]
+
+    events = brakes or front_diff == DIFF_LSD or rear_diff == DIFF_LSD
+    logged, fixed = _log_plan(layout, road_varies)
     return Plant(outputs=outputs, derivatives=derivatives, apply_driver=apply_driver,
                  apply_command=apply_command, measure=measure, loss_cause=loss_cause,
-                 stiffness=spin_mode_rate, end_step=end_step)
+                 stiffness=spin_mode_rate, end_step=end_step, step_events=events,
+                 logged=logged, fixed=fixed)
+
+
+def _log_plan(layout: DriveLayout, road_varies: bool) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """Which rows of the log row (:data:`~evdiff.models.layout.LOG`) a run of this layout can
+    change (logged), and which signals it holds fixed (not logged: the brakes of a run that
+    never brakes are 0, a uniform road's friction is its factor). Rows of motor slots the car
+    has not, of differentials it has not and the held steer's cosines are neither."""
+    present = {MOTORS[m] for m in layout.motors}
+    absent = {f"{p}{m}{q}" for m in MOTORS if m not in present
+              for p, q in (("torque_", "_state_Nm"), ("torque_cmd_", "_Nm"), ("torque_", "_Nm"))}
+    for a, drive, diff in (("front", layout.front, layout.front_diff), ("rear", layout.rear, layout.rear_diff)):
+        if drive != AXLE_DIFF:
+            absent.add(f"diff_{a}_transfer_Nm")
+        if diff != DIFF_LSD:
+            absent.add(f"diff_{a}_locked")
+    fixed = set()
+    if not layout.brakes:
+        fixed |= {"brake_demand", *(f"brake_torque_{w}_Nm" for w in ("fl", "fr", "rr", "rl")),
+                  *(f"brake_torque_{w}_state_Nm" for w in ("fl", "fr", "rr", "rl"))}
+    if not road_varies:
+        fixed |= {f"road_friction_{w}" for w in ("fl", "fr", "rr", "rl")}
+    logged = tuple(r.name for r in LOG if r.signal and r.name not in absent and r.name not in fixed)
+    return logged, tuple(r.name for r in LOG if r.name in fixed)
 
 
 def plant_for(vehicle, road=None, braking: bool = True) -> Plant:
@@ -704,12 +734,12 @@ def _rhs(plant: Plant):
     return rhs
 
 
-def rhs_for(vehicle, road=None):
+def rhs_for(vehicle, road=None, braking: bool = True):
     """The whole right-hand side of ``vehicle``'s model on ``road`` (default uniform),
     ``rhs(x, u, vp, tp, rp, dx, aux)``: the outputs, then the layout's derivatives. Time
     derivative ``dx`` of the state ``x`` under inputs ``u`` on the packed road ``rp``, with
     ``tp`` from :func:`tyre_params`; fills ``aux``."""
-    return _rhs(plant_for(vehicle, road))
+    return _rhs(plant_for(vehicle, road, braking))
 
 
 @njit

@@ -63,20 +63,14 @@ SETTINGS = Layout("loop settings", [
 CF_TS, CF_HMAX, CF_ORDER, CF_LOG_EVERY, CF_SAMPLES = (SETTINGS[r.name] for r in SETTINGS)
 
 
-@njit(inline="always")
-def append_row(log, status, t, x, u, aux):
-    """The next log row, if there is room: time, state, inputs and the outputs at that state."""
-    row = int(status[ST_ROWS])
-    if row >= log.shape[0]:
-        return
-    log[row, L_T] = t
-    for i in range(x.shape[0]):
-        log[row, L_STATE + i] = x[i]
-    for i in range(N_INPUT):
-        log[row, L_INPUT + i] = u[i]
-    for i in range(N_AUX):
-        log[row, L_AUX + i] = aux[i]
-    status[ST_ROWS] = row + 1
+def log_map(plant):
+    """(column, index) arrays of the state, input and output rows a run of ``plant`` logs
+    (:attr:`~evdiff.models.plant.Plant.logged`, in that order; column 0 is the time)."""
+    maps = []
+    for base, size in ((L_STATE, STATE.size), (L_INPUT, INPUT.size), (L_AUX, AUX.size)):
+        pairs = [(j, LOG[n] - base) for j, n in enumerate(plant.logged) if base <= LOG[n] < base + size]
+        maps.append((np.array([p[0] for p in pairs], dtype=np.int64), np.array([p[1] for p in pairs], dtype=np.int64)))
+    return maps
 
 
 @njit(inline="always")
@@ -94,6 +88,24 @@ def stepper(plant, driver):
     outputs, derivatives = plant.outputs, plant.derivatives
     apply_driver, apply_command, measure = plant.apply_driver, plant.apply_command, plant.measure
     loss_cause, stiffness, end_step = plant.loss_cause, plant.stiffness, plant.end_step
+    keep_x0 = plant.step_events
+    (col_x, src_x), (col_u, src_u), (col_a, src_a) = log_map(plant)
+
+    @njit(inline="always")
+    def append_row(log, status, t, x, u, aux):
+        """The next log row, if there is room: time, and the rows of the state, inputs and
+        outputs at that state that this plant's runs log."""
+        row = int(status[ST_ROWS])
+        if row >= log.shape[0]:
+            return
+        log[row, L_T] = t
+        for k in range(col_x.shape[0]):
+            log[row, col_x[k]] = x[src_x[k]]
+        for k in range(col_u.shape[0]):
+            log[row, col_u[k]] = u[src_u[k]]
+        for k in range(col_a.shape[0]):
+            log[row, col_a[k]] = aux[src_a[k]]
+        status[ST_ROWS] = row + 1
 
     @njit
     def rhs(x, u, vp, tp, rp, aux, dx):
@@ -107,8 +119,9 @@ def stepper(plant, driver):
         ``work`` holds k2, k3, k4, the stage state and the state the step started from."""
         k2, k3, k4, xt, x0 = work[0], work[1], work[2], work[3], work[4]
         n = x.shape[0]
-        for i in range(n):
-            x0[i] = x[i]
+        if keep_x0:
+            for i in range(n):
+                x0[i] = x[i]
         if order == 2:
             for i in range(n):
                 xt[i] = x[i] + h * k1[i]
@@ -215,10 +228,11 @@ def closed_loop(plant, driver, control):
 class Workspace:
     """The arrays of one run, allocated from the layouts: state ``x`` (copied from ``x0``),
     input ``u``, outputs ``aux``, derivative ``dx``, Runge-Kutta ``work``, driver command
-    ``drv``, measurement ``meas``, motor command ``cmd``, ``status`` and the ``log``.
-    ``log_rows`` rows are allocated and not zeroed: only the rows written are kept."""
+    ``drv``, measurement ``meas``, motor command ``cmd``, ``status`` and the ``log`` of
+    ``log_rows`` rows of ``log_width`` columns (the plant's logged rows), allocated and not
+    zeroed: only the rows written are kept."""
 
-    def __init__(self, x0: np.ndarray, log_rows: int):
+    def __init__(self, x0: np.ndarray, log_rows: int, log_width: int = LOG.size):
         self.x = np.array(x0, dtype=np.float64)
         self.u = INPUT.zeros()
         self.aux = AUX.zeros()
@@ -229,7 +243,7 @@ class Workspace:
         self.cmd = COMMAND.zeros()
         self.status = STATUS.zeros()
         self.status[ST_T_LOSS] = -1.0
-        self.log = np.empty((max(int(log_rows), 0), LOG.size))
+        self.log = np.empty((max(int(log_rows), 0), log_width))
 
     @property
     def rows(self) -> np.ndarray:

@@ -138,6 +138,9 @@ class Simulation:
         self.vp = V.pack_vehicle(self.vehicle, self.tyre)
         self.tp = V.tyre_params(self.tyre, self.scenario.road)
         self.plant = V.plant_for(self.vehicle, self.scenario.road, braking=self.scenario.may_brake)
+        # the packed inputs of every solve (the scenario, the road and the limits are frozen)
+        self.dp, self.rp, self.lim = self.scenario.packed(), self.scenario.road.packed(), self.limits.packed()
+        self.trim_torque_Nm = V.trim_torque_per_wheel(self.vehicle)
         builtin = isinstance(self.controller, BuiltinController)
         if builtin:
             self.controller.check_vehicle(self.vehicle)  # before anything runs: a layout it cannot drive
@@ -166,12 +169,13 @@ class Simulation:
 
     def workspace(self, log_rows: int | None = None) -> Workspace:
         """The arrays of a run from the initial state; room for every logged row by default."""
-        return Workspace(self.initial_state(), self.samples // self.log_every + 2 if log_rows is None else log_rows)
+        return Workspace(self.initial_state(), self.samples // self.log_every + 2 if log_rows is None else log_rows,
+                         len(self.plant.logged))
 
     def stepper(self, ws: Workspace) -> Stepper:
         """This run sample by sample (see :class:`~evdiff.simulation.loop.Stepper`)."""
-        return Stepper(self.plant, self.scenario.drive, ws, self.vp, self.tp, self.scenario.road.packed(),
-                       self.scenario.packed(), self.limits.packed(), self.settings())
+        return Stepper(self.plant, self.scenario.drive, ws, self.vp, self.tp, self.rp, self.dp, self.lim,
+                       self.settings())
 
     def solve(self) -> Solution:
         """Run the scenario; returns a :class:`~evdiff.solution.Solution`."""
@@ -179,13 +183,11 @@ class Simulation:
             raise ValueError("this Simulation has no controller: step it with .stepper(), or give one")
         t0 = time.perf_counter()
         ws = self.workspace()
-        trim = V.trim_torque_per_wheel(self.vehicle)
-        self.controller.reset(vehicle=self.vehicle, sample_time_s=self.ts, trim_torque_Nm=trim)
+        self.controller.reset(vehicle=self.vehicle, sample_time_s=self.ts, trim_torque_Nm=self.trim_torque_Nm)
         if self.compiled:
             c = self.controller
-            run_compiled(self.plant, self.scenario.drive, c.kernel, ws, self.vp, self.tp, self.scenario.road.packed(),
-                         self.scenario.packed(), c.cp, c.cs,
-                         self.limits.packed(), self.settings())
+            run_compiled(self.plant, self.scenario.drive, c.kernel, ws, self.vp, self.tp, self.rp, self.dp, c.cp,
+                         c.cs, self.lim, self.settings())
         else:
             self._python_loop(ws)
         return self.solution(ws, time.perf_counter() - t0)
@@ -208,8 +210,9 @@ class Simulation:
     def solution(self, ws: Workspace, wall_time_s: float = 0.0) -> Solution:
         """The :class:`~evdiff.solution.Solution` of a workspace this simulation ran."""
         cause = CAUSE_NAMES[int(ws.status[ST_CAUSE])]
+        fixed = {n: (self.scenario.road.friction if n.startswith("road_friction_") else 0.0) for n in self.plant.fixed}
         return Solution(
-            log=ws.rows, wheelbase_m=self.vehicle.wheelbase_m, cause=cause,
+            log=ws.rows, columns=self.plant.logged, fixed=fixed, wheelbase_m=self.vehicle.wheelbase_m, cause=cause,
             t_loss_s=None if cause in NORMAL_ENDS else float(ws.status[ST_T_LOSS]), controller=self.controller_name,
             scenario=self.scenario, vehicle_name=self.vehicle.name, rk4_steps=int(ws.status[ST_STEPS]),
             wall_time_s=wall_time_s,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from evdiff.models.layout import AXLE_NAMES, LOG, MOTORS, NORMAL_ENDS
+from evdiff.models.layout import AXLE_NAMES, INPUT, LOG, MOTORS, NORMAL_ENDS, STATE
 
 _AXLE_WHEELS = {"front": ("fl", "fr"), "rear": ("rl", "rr")}  # (left, right)
 _WHEEL_NUMBER = {"fl": 1, "fr": 2, "rr": 3, "rl": 4}
@@ -43,11 +43,15 @@ class Solution:
     ``stable`` is False when the run lost stability; then ``cause`` says how and
     ``t_loss_s`` when, and the signals end there (a run the driver brought to rest ends
     ``"stopped"``, and is stable). ``motors`` are the car's motors (their torque and power
-    signals are listed; the other slots' are not), ``driven`` its driven wheels.
+    signals are listed; the other slots' are not), ``driven`` its driven wheels. ``log``
+    has one column per name of ``columns`` (rows of :data:`~evdiff.models.layout.LOG`);
+    ``fixed`` are the signals the run held at one value (not logged).
     """
 
     log: np.ndarray
     wheelbase_m: float
+    columns: tuple = tuple(r.name for r in LOG)
+    fixed: dict = field(default_factory=dict)
     cause: str = "stable"
     t_loss_s: float | None = None
     controller: str = ""
@@ -58,6 +62,9 @@ class Solution:
     motors: tuple = ("rr", "rl")
     driven: tuple = ("rr", "rl")
     meta: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self._column = {n: i for i, n in enumerate(self.columns)}
 
     @property
     def stable(self) -> bool:
@@ -72,7 +79,20 @@ class Solution:
         for a in AXLE_NAMES:
             if a not in self.motors:
                 hidden |= _axle_signals(a)
-        return [n for n in (*SIGNALS, *DERIVED_UNITS) if n not in hidden]
+        known = [n for n in SIGNALS if n in self._column or n in self.fixed]
+        return [n for n in (*known, *DERIVED_UNITS) if n not in hidden]
+
+    def vectors(self, layout=STATE) -> np.ndarray:
+        """The packed vectors of ``layout`` (STATE or INPUT) at every logged instant, shape
+        (rows, layout.size): what the run's kernels held (a row it did not log is its fixed
+        value, or 0)."""
+        out = np.zeros((len(self), layout.size))
+        for i, row in enumerate(layout):
+            if row.name in self._column:
+                out[:, i] = self.log[:, self._column[row.name]]
+            elif row.name in self.fixed:
+                out[:, i] = self.fixed[row.name]
+        return out
 
     def unit(self, name: str) -> str:
         if name in SIGNALS:
@@ -86,8 +106,10 @@ class Solution:
         return "rear" if any(w in self.driven for w in ("rl", "rr")) else "front"
 
     def __getitem__(self, name: str) -> np.ndarray:
-        if name in SIGNALS:
-            return self.log[:, SIGNALS[name][0]]
+        if name in self._column:
+            return self.log[:, self._column[name]]
+        if name in self.fixed:
+            return np.full(len(self), float(self.fixed[name]))
         if name == "side_slip_rad":  # beta: heading to velocity of the mass centre
             return np.arctan2(self["vy_mps"], self["vx_mps"])
         if name == "yaw_rate_target_radps":  # neutral-steer r* = vx delta / l (E36)
