@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from evdiff._jit import njit
 from evdiff.models.layout import (
-    AXLE_DIFF, AXLE_UNDRIVEN, AXLE_WHEELS, C_TM, M_W1, MOT_FRONT, V_AXDRIVE, V_DF, V_DR, V_MREGEN,
+    AXLE_DIFF, AXLE_UNDRIVEN, AXLE_WHEELS, C_TM, M_W1, MOT_FRONT, V_AXDRIVE, V_MREGEN, V_REAR_PER_TRACK,
+    V_TRACK_PER_REAR,
 )
 from evdiff.models.vehicle import motor_speed, motor_torque_limit, vector_share
 
@@ -28,7 +29,6 @@ def split(vp, meas, t_base, dt, front_share, cmd):
     a difference share dt dr / d. T_R = T_base + dT/2, T_L = T_base - dT/2, each within its
     motor's limits. Returns the difference achieved, in the same rear-track terms."""
     achieved = 0.0
-    dr = vp[V_DR]
     for a in range(2):
         drive = vp[V_AXDRIVE + a]
         if drive == AXLE_UNDRIVEN:
@@ -38,11 +38,10 @@ def split(vp, meas, t_base, dt, front_share, cmd):
             cmd[C_TM + m] = _within(vp, m, 2.0 * t_base, motor_speed(m, meas, M_W1))
             continue
         left, right = AXLE_WHEELS[a]
-        track = vp[V_DF] if a == 0 else dr
-        dta = dt * vector_share(vp, a, front_share) * (dr / track)
+        dta = dt * vector_share(vp, a, front_share) * vp[V_REAR_PER_TRACK + a]
         t_r = _within(vp, right, t_base + 0.5 * dta, meas[M_W1 + right])
         t_l = _within(vp, left, t_base - 0.5 * dta, meas[M_W1 + left])
         cmd[C_TM + left] = t_l
         cmd[C_TM + right] = t_r
-        achieved += (t_r - t_l) * (track / dr)
+        achieved += (t_r - t_l) * vp[V_TRACK_PER_REAR + a]
     return achieved

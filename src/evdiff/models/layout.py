@@ -211,6 +211,8 @@ VEHICLE = Layout("vehicle parameters", [
     *per_axle("diff_{a}_type", "choice", "0 none, 1 open, 2 locked, 3 limited-slip"),
     *per_axle("diff_{a}_preload_Nm", "N m", "limited-slip clutch torque with no drive torque"),
     *per_axle("diff_{a}_locking", "-", "limited-slip clutch torque per N m of drive torque"),
+    *per_axle("track_{a}_per_rear", "-", "the axle's track over the rear track (a torque difference in rear-track terms)"),
+    *per_axle("rear_per_track_{a}", "-", "the rear track over the axle's"),
     Row("brake_max_front_wheel_Nm", "N m", "brake torque of one front wheel at full demand"),
     Row("brake_max_rear_wheel_Nm", "N m", "brake torque of one rear wheel at full demand"),
     Row("brake_time_constant_s", "s", "first-order lag of the brake torque; 0: applied"),
@@ -237,6 +239,8 @@ V_AXDRIVE = _first(VEHICLE, "axle_{a}_drive", "a", AXLE_NAMES)
 V_DIFF = _first(VEHICLE, "diff_{a}_type", "a", AXLE_NAMES)
 V_DPRE = _first(VEHICLE, "diff_{a}_preload_Nm", "a", AXLE_NAMES)
 V_DLOCK = _first(VEHICLE, "diff_{a}_locking", "a", AXLE_NAMES)
+V_TRACK_PER_REAR = _first(VEHICLE, "track_{a}_per_rear", "a", AXLE_NAMES)
+V_REAR_PER_TRACK = _first(VEHICLE, "rear_per_track_{a}", "a", AXLE_NAMES)
 V_BMAXF, V_BMAXR, V_BTAU = (VEHICLE[n] for n in ("brake_max_front_wheel_Nm", "brake_max_rear_wheel_Nm",
                                                  "brake_time_constant_s"))
 AXLE_UNDRIVEN, AXLE_WHEEL_MOTORS, AXLE_DIFF = 0, 1, 2

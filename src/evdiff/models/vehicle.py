@@ -84,6 +84,9 @@ def pack_vehicle(vehicle, tyre) -> np.ndarray:
         "tyre_pressure_Pa": vehicle.tyre.pressure_Pa if vehicle.tyre.pressure_Pa else tyre.inflation_pressure,
         "tyre_side_left": left, "tyre_side_right": -left,
         **_pack_drive(pt), **_pack_brakes(vehicle.brakes),
+        # computed once, not per sample (the rear's ratio is 1 exactly)
+        "track_front_per_rear": c.track_front_m / c.track_rear_m, "track_rear_per_rear": c.track_rear_m / c.track_rear_m,
+        "rear_per_track_front": c.track_rear_m / c.track_front_m, "rear_per_track_rear": c.track_rear_m / c.track_rear_m,
     })
 
 
