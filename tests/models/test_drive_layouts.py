@@ -9,7 +9,7 @@ import pytest
 from evdiff.errors import VehicleFileError
 from evdiff.parameters.vehicle import load_vehicle
 from evdiff.scenarios import Scenario, step
-from evdiff.simulation import Simulation, StabilityLimits
+from evdiff.simulation import Simulation
 
 # a turn taken while accelerating hard: the inner wheel unloads and the two rear wheels want
 # different speeds and different torques, which is where differentials differ

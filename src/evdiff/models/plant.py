@@ -44,6 +44,12 @@ class Plant(NamedTuple):
     the events the smooth equations cannot carry (a wheel braked to rest, a clutch that grabs)."""
     step_events: bool = True
     """False if ``end_step`` never reads ``x0`` (the loop then does not keep it)."""
+    integrated: tuple = ()
+    """Names of the :data:`~evdiff.models.layout.STATE` rows this plant has: those the
+    right-hand side reads or whose derivative it can make non-zero. The loop carries only
+    these through the integration stages; the others (a motor slot the car has not, the
+    brakes of a run that never brakes) keep their initial value and are never read. Empty:
+    every row."""
     logged: tuple = ()
     """Names of the :data:`~evdiff.models.layout.LOG` rows a run of this plant writes (the
     time first); the others it leaves out of its log."""

@@ -27,16 +27,16 @@ import numpy as np
 from evdiff._jit import njit
 from evdiff.models.layout import (
     A_AX, A_AY, A_ALPHA, A_DELTA, A_FX, A_FY, A_FZ, A_GAMMA, A_KAPPA, A_MU, A_PDOT, A_RDOT, A_TBRK, A_TDRV,
-    A_TQ, A_TRANSFER, AXLE_DIFF, AXLE_NAMES, AXLE_UNDRIVEN, AXLE_WHEEL_MOTORS, AXLE_WHEELS, C_TM, CAUSE_FLARE,
+    A_TQ, A_TRANSFER, AXLE_DIFF, AXLE_NAMES, AXLE_UNDRIVEN, AXLE_WHEEL_MOTORS, C_TM, CAUSE_FLARE,
     CAUSE_LOCK, CAUSE_NONFINITE, CAUSE_SIDE_SLIP, CAUSE_SPEED, CAUSE_SPIN, CAUSE_STOPPED, D_BRAKE, D_STEER,
     D_VX_TARGET, DIFF_LOCKED, DIFF_LSD, DIFF_NONE, DIFF_OPEN, LIM_KAPPA_FLARE, LIM_KAPPA_LOCK, LIM_TAN_BETA,
     LIM_VX_FRAC, LIM_YAW, M_AX, M_AY, M_BETA, M_BRAKE, M_DELTA, M_P, M_PHI, M_R, M_T, M_VX, M_VX_TARGET, M_VY,
     M_W1, MOT_FRONT, MOTORS, N_MOTORS, N_STATE, S_AX, S_AY, S_LOCK, S_P, S_PHI, S_PSI, S_R, S_TB, S_TM, S_VX,
     S_VY, S_W1, S_X, S_Y, STABLE, U_BRAKE, U_C1, U_C2, U_D1, U_D2, U_DELTA, U_S1, U_S2, U_TCMD, V_ACK, V_ARR,
-    V_AXDRIVE, V_BMAXF, V_BMAXR, V_BTAU, V_CDF, V_CDR, V_CF, V_CGF, V_CGR, V_CR, V_DF, V_DIFF, V_DLOCK, V_DPRE,
+    V_AXDRIVE, V_BMAXF, V_BMAXR, V_BTAU, V_CDF, V_CDR, V_CF, V_CGF, V_CGR, V_CR, V_DF, V_DLOCK, V_DPRE,
     V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF, V_HUR, V_IX, V_IZ, V_JF, V_JR, V_KF, V_KR, V_LF, V_LR, V_M,
     V_MPMAX, V_MPRES, V_MREGEN, V_MS, V_MTAU, V_MTCAP, V_MUF, V_MUR, V_PRES, V_RW, V_SIDE_L, V_SIDE_R, V_TAUA,
-    VEHICLE, LOG,
+    STATE, VEHICLE, LOG,
 )
 from evdiff.models.plant import Plant
 from evdiff.roads import UniformRoad
@@ -680,10 +680,17 @@ def roll_model(layout: DriveLayout, road_varies: bool = False) -> Plant:
 
     events = brakes or front_diff == DIFF_LSD or rear_diff == DIFF_LSD
     logged, fixed = _log_plan(layout, road_varies)
+    # the rows this layout has, which the right-hand side reads or writes: the body and the
+    # wheels, the car's motors, the brakes if it brakes, a limited-slip clutch's stuck flag
+    # (read at every stage, changed only in end_step, its derivative 0)
+    lsd = {S_LOCK + a for a, d in enumerate((front_diff, rear_diff)) if d == DIFF_LSD}
+    integrated = tuple(n for i, n in enumerate(STATE.names)
+                       if i < S_TM or i in {S_AX, S_AY} or i in {S_TM + m for m in motors}
+                       or (brakes and S_TB <= i < S_TB + 4) or i in lsd)
     return Plant(outputs=outputs, derivatives=derivatives, apply_driver=apply_driver,
                  apply_command=apply_command, measure=measure, loss_cause=loss_cause,
                  stiffness=spin_mode_rate, end_step=end_step, step_events=events,
-                 logged=logged, fixed=fixed)
+                 integrated=integrated, logged=logged, fixed=fixed)
 
 
 def _log_plan(layout: DriveLayout, road_varies: bool) -> tuple[tuple[str, ...], tuple[str, ...]]:

@@ -46,7 +46,7 @@ from evdiff._jit import njit
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import (
     CAUSE_COMMAND, CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
-    LOG, MEASUREMENT, N_AUX, N_INPUT, STABLE, STATE, STATUS, ST_CAUSE, ST_ROWS, ST_STEPS, ST_T_LOSS, AUX,
+    LOG, MEASUREMENT, STABLE, STATE, STATUS, ST_CAUSE, ST_ROWS, ST_STEPS, ST_T_LOSS, AUX,
 )
 
 LAMBDA_H_MAX = 1.5
@@ -64,13 +64,36 @@ CF_TS, CF_HMAX, CF_ORDER, CF_LOG_EVERY, CF_SAMPLES = (SETTINGS[r.name] for r in 
 
 
 def log_map(plant):
-    """(column, index) arrays of the state, input and output rows a run of ``plant`` logs
-    (:attr:`~evdiff.models.plant.Plant.logged`, in that order; column 0 is the time)."""
+    """The state, input and output rows a run of ``plant`` logs
+    (:attr:`~evdiff.models.plant.Plant.logged`, in that order; column 0 is the time), as
+    runs ``(column, index, length)`` of consecutive rows: one per block of ``STATE``,
+    ``INPUT`` and ``AUX``, copied run by run (an index per value cost ~3 % of a sample)."""
     maps = []
     for base, size in ((L_STATE, STATE.size), (L_INPUT, INPUT.size), (L_AUX, AUX.size)):
-        pairs = [(j, LOG[n] - base) for j, n in enumerate(plant.logged) if base <= LOG[n] < base + size]
-        maps.append((np.array([p[0] for p in pairs], dtype=np.int64), np.array([p[1] for p in pairs], dtype=np.int64)))
+        runs = []
+        for j, n in enumerate(plant.logged):
+            if base <= LOG[n] < base + size:
+                i = LOG[n] - base
+                if runs and runs[-1][0] + runs[-1][2] == j and runs[-1][1] + runs[-1][2] == i:
+                    runs[-1][2] += 1
+                else:
+                    runs.append([j, i, 1])
+        maps.append(np.array(runs, dtype=np.int64).reshape(-1, 3))
     return maps
+
+
+def state_runs(plant):
+    """The runs ``(first, length)`` of consecutive state rows the loop integrates for
+    ``plant`` (:attr:`~evdiff.models.plant.Plant.integrated`; all rows if it names none): a
+    car pays only for the rows it has (the paper's car 16 of 26)."""
+    rows = sorted(STATE[n] for n in plant.integrated) if plant.integrated else range(STATE.size)
+    runs = []
+    for i in rows:
+        if runs and runs[-1][0] + runs[-1][1] == i:
+            runs[-1][1] += 1
+        else:
+            runs.append([i, 1])
+    return np.array(runs, dtype=np.int64).reshape(-1, 2)
 
 
 @njit(inline="always")
@@ -89,7 +112,8 @@ def stepper(plant, driver):
     apply_driver, apply_command, measure = plant.apply_driver, plant.apply_command, plant.measure
     loss_cause, stiffness, end_step = plant.loss_cause, plant.stiffness, plant.end_step
     keep_x0 = plant.step_events
-    (col_x, src_x), (col_u, src_u), (col_a, src_a) = log_map(plant)
+    runs_x, runs_u, runs_a = log_map(plant)
+    rows = state_runs(plant)
 
     @njit(inline="always")
     def append_row(log, status, t, x, u, aux):
@@ -99,48 +123,60 @@ def stepper(plant, driver):
         if row >= log.shape[0]:
             return
         log[row, L_T] = t
-        for k in range(col_x.shape[0]):
-            log[row, col_x[k]] = x[src_x[k]]
-        for k in range(col_u.shape[0]):
-            log[row, col_u[k]] = u[src_u[k]]
-        for k in range(col_a.shape[0]):
-            log[row, col_a[k]] = aux[src_a[k]]
+        for r in range(runs_x.shape[0]):
+            c, j = runs_x[r, 0], runs_x[r, 1]
+            for i in range(runs_x[r, 2]):
+                log[row, c + i] = x[j + i]
+        for r in range(runs_u.shape[0]):
+            c, j = runs_u[r, 0], runs_u[r, 1]
+            for i in range(runs_u[r, 2]):
+                log[row, c + i] = u[j + i]
+        for r in range(runs_a.shape[0]):
+            c, j = runs_a[r, 0], runs_a[r, 1]
+            for i in range(runs_a[r, 2]):
+                log[row, c + i] = aux[j + i]
         status[ST_ROWS] = row + 1
 
-    @njit
+    @njit(inline="always")
     def rhs(x, u, vp, tp, rp, aux, dx):
         outputs(x, u, vp, tp, rp, aux)
         derivatives(x, u, vp, tp, aux, dx)
 
-    @njit
+    @njit(inline="always")
     def rk_step(x, u, vp, tp, rp, aux, k1, work, h, order):
         """One explicit Runge-Kutta step of ``h`` s in place from the derivative ``k1`` at
         ``x``: ``order`` 4 is the classical RK4, 2 Heun's method; then the plant's events.
         ``work`` holds k2, k3, k4, the stage state and the state the step started from."""
         k2, k3, k4, xt, x0 = work[0], work[1], work[2], work[3], work[4]
-        n = x.shape[0]
         if keep_x0:
-            for i in range(n):
-                x0[i] = x[i]
+            for r in range(rows.shape[0]):
+                for i in range(rows[r, 0], rows[r, 0] + rows[r, 1]):
+                    x0[i] = x[i]
         if order == 2:
-            for i in range(n):
-                xt[i] = x[i] + h * k1[i]
+            for r in range(rows.shape[0]):
+                for i in range(rows[r, 0], rows[r, 0] + rows[r, 1]):
+                    xt[i] = x[i] + h * k1[i]
             rhs(xt, u, vp, tp, rp, aux, k2)
-            for i in range(n):
-                x[i] += 0.5 * h * (k1[i] + k2[i])
+            for r in range(rows.shape[0]):
+                for i in range(rows[r, 0], rows[r, 0] + rows[r, 1]):
+                    x[i] += 0.5 * h * (k1[i] + k2[i])
             end_step(x, x0, u, vp, aux, h)
             return
-        for i in range(n):
-            xt[i] = x[i] + 0.5 * h * k1[i]
+        for r in range(rows.shape[0]):
+            for i in range(rows[r, 0], rows[r, 0] + rows[r, 1]):
+                xt[i] = x[i] + 0.5 * h * k1[i]
         rhs(xt, u, vp, tp, rp, aux, k2)
-        for i in range(n):
-            xt[i] = x[i] + 0.5 * h * k2[i]
+        for r in range(rows.shape[0]):
+            for i in range(rows[r, 0], rows[r, 0] + rows[r, 1]):
+                xt[i] = x[i] + 0.5 * h * k2[i]
         rhs(xt, u, vp, tp, rp, aux, k3)
-        for i in range(n):
-            xt[i] = x[i] + h * k3[i]
+        for r in range(rows.shape[0]):
+            for i in range(rows[r, 0], rows[r, 0] + rows[r, 1]):
+                xt[i] = x[i] + h * k3[i]
         rhs(xt, u, vp, tp, rp, aux, k4)
-        for i in range(n):
-            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        for r in range(rows.shape[0]):
+            for i in range(rows[r, 0], rows[r, 0] + rows[r, 1]):
+                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         end_step(x, x0, u, vp, aux, h)
 
     # begin and finish are inlined where they are called (numba IR): the compiled loop around

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from evdiff.models.layout import AXLE_NAMES, INPUT, LOG, MOTORS, NORMAL_ENDS, STATE
+from evdiff.models.layout import AXLE_NAMES, LOG, MOTORS, NORMAL_ENDS, STATE
 
 _AXLE_WHEELS = {"front": ("fl", "fr"), "rear": ("rl", "rr")}  # (left, right)
 _WHEEL_NUMBER = {"fl": 1, "fr": 2, "rr": 3, "rl": 4}
