@@ -195,3 +195,50 @@ def test_an_awd_solution_has_a_torque_per_motor_and_a_brake_torque_per_wheel(tmp
     assert "torque_rear_Nm" not in df  # a slot this car has no motor for is not listed
     paper = Simulation(load_vehicle("fsae-ev"), "equal-torque", step(0.05, duration_s=0.2)).solve()
     assert "torque_fl_Nm" not in paper.names and "torque_rr_Nm" in paper.names
+
+
+@pytest.mark.parametrize("name", ["fsae-ev", "fsae-ev-fwd", "fsae-ev-awd", "fsae-ev-lsd"])
+@pytest.mark.parametrize("braking", [False, True])
+def test_the_state_rows_a_layout_leaves_out_are_neither_read_nor_changed(name, braking):
+    """The loop integrates only a plant's ``integrated`` rows: that loses nothing only if
+    the right-hand side never reads another row (poisoned with NaN, the outputs and the
+    derivatives stay finite) and never gives one a non-zero derivative, in a turn with
+    the wheels slipping, the motors at different torques and, if the run brakes, the brakes on."""
+    from evdiff.models import vehicle as V
+    from evdiff.models.layout import AUX, DRIVER, INPUT, STATE
+
+    car = load_vehicle(name)
+    plant = V.plant_for(car, braking=braking)
+    tyre = car.magic_formula()
+    vp, tp = V.pack_vehicle(car, tyre), V.tyre_params(tyre)
+    x = V.straight_running_state(car, 15.0)
+    x[STATE["vy_mps"]], x[STATE["yaw_rate_radps"]], x[STATE["roll_rad"]] = -0.3, 0.5, 0.02
+    for i, w in enumerate(("fl", "fr", "rr", "rl")):
+        x[STATE[f"wheel_speed_{w}_radps"]] *= 1.0 + 0.02 * (i - 1.5)
+    if braking:
+        for w in ("fl", "fr", "rr", "rl"):
+            x[STATE[f"brake_torque_{w}_state_Nm"]] = 40.0
+    kept = {STATE[n] for n in plant.integrated}
+    left_out = [i for i in range(STATE.size) if i not in kept]
+    assert left_out, "every layout has motor slots it lacks"
+    u, drv = INPUT.zeros(), DRIVER.zeros()
+    drv[DRIVER["steer_rad"]], drv[DRIVER["brake_demand"]] = 0.08, 0.5 if braking else 0.0
+    plant.apply_driver(u, vp, drv)
+    for k, m in enumerate(car.powertrain.motor_names):
+        u[INPUT[f"torque_cmd_{m}_Nm"]] = 80.0 + 30.0 * k
+
+    def evaluate(fill):
+        # the left-out rows poisoned (NaN) or set to a value a mode flag reads as "on" (1)
+        xf = x.copy()
+        xf[left_out] = fill
+        aux, dx = AUX.zeros(), np.full(STATE.size, np.nan)
+        plant.outputs(xf, u, vp, tp, V.UNIFORM_ROAD, aux)
+        plant.derivatives(xf, u, vp, tp, aux, dx)
+        return aux, dx
+
+    aux, dx = evaluate(np.nan)
+    assert np.all(np.isfinite(aux)) and np.all(np.isfinite(dx[sorted(kept)]))
+    aux1, dx1 = evaluate(1.0)
+    assert np.array_equal(aux, aux1) and np.array_equal(dx[sorted(kept)], dx1[sorted(kept)])
+    changed = [STATE.names[i] for i in left_out if np.isfinite(dx[i]) and dx[i] != 0.0]
+    assert not changed

@@ -89,7 +89,10 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
             (sol["drive_torque_fr_Nm"] - sol["drive_torque_fl_Nm"]) + (sol["drive_torque_rr_Nm"] - sol["drive_torque_rl_Nm"])))),
     }
     for m in _ENERGY_ORDER:
-        p = sol[f"power_{m}_W"] if m in sol.motors else np.zeros(len(t))
+        if m not in sol.motors:  # a slot the car has not
+            out[f"energy_drawn_{m}_J"] = out[f"energy_regen_{m}_J"] = 0.0
+            continue
+        p = sol[f"power_{m}_W"]
         out[f"energy_drawn_{m}_J"] = _trapz(np.maximum(p, 0.0), t)
         out[f"energy_regen_{m}_J"] = _trapz(np.maximum(-p, 0.0), t)
     return out

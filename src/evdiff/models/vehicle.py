@@ -452,6 +452,7 @@ def _axle(x, vp, aux, dx, a, left, right, drive, diff, brakes):
     # preload + locking |T| (so T_high / T_low <= TBR without preload), i.e. it passes up to
     # half of that from one wheel to the other
     capacity = 0.5 * (vp[V_DPRE + a] + vp[V_DLOCK + a] * abs(t_motor))
+    dx[S_LOCK + a] = 0.0  # the clutch's mode changes between steps only (end_step)
     if x[S_LOCK + a] >= 0.5:  # stuck: locked, as long as the clutch can hold it
         transfer = _locked_axle(x, vp, aux, dx, left, right, t_motor, tb_l, tb_r)
         if abs(transfer) <= capacity:

@@ -18,7 +18,8 @@ per combination (and cached on disk: ``evdiff._jit``).
 
 Integrator: explicit Runge-Kutta at a fixed step ``h``, Heun's method (order 2, the
 default) or the classical RK4; each control period is split into ``n`` equal sub-steps
-with ``h = ts / n <= h_max``.
+with ``h = ts / n <= h_max``. The stages carry only the state rows the plant has
+(:attr:`~evdiff.models.plant.Plant.integrated`), copied run by run of consecutive rows.
 
 Accuracy. On the paper's 0.1 rad step at 15 m/s, Heun at h = 1 ms differs from RK4 at
 h = 0.125 ms (converged to 1e-9 rad) by at most 1.5e-6 rad in side slip and 4e-5 rad/s in
