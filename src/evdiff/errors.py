@@ -24,3 +24,7 @@ class RoadError(EvdiffInputError):
 
 class SweepSpecError(EvdiffInputError):
     """A sweep specification is invalid."""
+
+
+class ManeuverError(EvdiffInputError):
+    """A test manoeuvre cannot be run as asked (an unknown name, an option out of range)."""

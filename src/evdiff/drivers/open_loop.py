@@ -63,18 +63,28 @@ def steer_angle(sp, t):
     return interp_clamped(sp, int(sp[P_TAB]), int(sp[P_NTAB]), t, VALUE_COLUMN)
 
 
+@njit(inline="always")
+def longitudinal(sp, b, t, drv):
+    """Target speed and brake demand at time ``t`` from this driver's vector packed at
+    ``sp[b:]``: the speed profile (or the constant speed) and the brake profile. A
+    closed-loop driver that steers by itself shares this part."""
+    n = int(sp[b + P_NSPEED])
+    drv[D_VX_TARGET] = sp[b + P_SPEED] if n == 0 else interp_clamped(sp, b + int(sp[b + P_SPEED_AT]), n, t,
+                                                                      VALUE_COLUMN)
+    n = int(sp[b + P_NBRAKE])
+    drv[D_BRAKE] = 0.0 if n == 0 else interp_clamped(sp, b + int(sp[b + P_BRAKE_AT]), n, t, VALUE_COLUMN)
+
+
 @njit
 def drive(sp, x, t, drv):
     """Steer, target speed and brake demand at time ``t`` (``x``, the state, is not read)."""
     drv[D_STEER] = steer_angle(sp, t)
-    n = int(sp[P_NSPEED])
-    drv[D_VX_TARGET] = sp[P_SPEED] if n == 0 else interp_clamped(sp, int(sp[P_SPEED_AT]), n, t, VALUE_COLUMN)
-    n = int(sp[P_NBRAKE])
-    drv[D_BRAKE] = 0.0 if n == 0 else interp_clamped(sp, int(sp[P_BRAKE_AT]), n, t, VALUE_COLUMN)
+    longitudinal(sp, 0, t, drv)
 
 
-def pack(scenario) -> np.ndarray:
-    """The parameter vector of a :class:`~evdiff.scenarios.Scenario` for :func:`drive`."""
+def pack(scenario, vehicle=None) -> np.ndarray:
+    """The parameter vector of a :class:`~evdiff.scenarios.Scenario` for :func:`drive`
+    (``vehicle`` is not read)."""
     tables = {}
     if scenario.kind == "table":
         tables["table_n"] = np.column_stack([scenario.times_s, scenario.steer_rad])

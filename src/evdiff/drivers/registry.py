@@ -4,9 +4,9 @@ demand of every sample. Adding one is its module (a compiled ``drive(dp, x, t, d
 
 from __future__ import annotations
 
-from evdiff.drivers import open_loop
+from evdiff.drivers import open_loop, path_following
 
-_REGISTRY = {open_loop.NAME: open_loop}
+_REGISTRY = {open_loop.NAME: open_loop, path_following.NAME: path_following}
 
 
 def names() -> list[str]:

@@ -135,8 +135,11 @@ DRIVER = Layout("driver command", [
     Row("steer_rad", "rad", "front steer delta"),
     Row("vx_target_mps", "m/s", "speed the speed unit holds"),
     Row("brake_demand", "-", "friction brake demand, 0 (off) to 1 (full)"),
+    Row("driver_time_s", "s", "a closed-loop driver's memory: the time of its last sample (-1: none yet)"),
+    Row("driver_index", "-", "a closed-loop driver's memory: where on its path it was (a segment index)"),
 ])
 D_STEER, D_VX_TARGET, D_BRAKE = DRIVER["steer_rad"], DRIVER["vx_target_mps"], DRIVER["brake_demand"]
+D_TIME, D_INDEX = DRIVER["driver_time_s"], DRIVER["driver_index"]
 N_DRIVER = DRIVER.size
 
 # --- what the controller sees (docs/model.md section 5: the true states, no estimation error) ----------

@@ -17,7 +17,7 @@ speed, so the paper's 10 s of straight running shrink to ``onset_s`` (1 s by def
 from __future__ import annotations
 
 from pathlib import Path
-from typing import ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -92,6 +92,8 @@ class Scenario(BaseModel):
     speed_profile: SpeedProfile | None = Field(default=None, description="target speed over time (default: speed_mps)")
     brake_profile: BrakeProfile | None = Field(default=None, description="friction brake demand over time (default: none)")
     driver: str = Field(default="open-loop", description="who carries the scenario out (evdiff.drivers)")
+    driver_settings: dict[str, Any] = Field(
+        default_factory=dict, description="the driver's own settings (a path-following driver's path, preview time, ...)")
     road: Road = Field(default_factory=UniformRoad,
                        description="the road's friction over the ground (default: the tyre as scaled, everywhere)")
 
@@ -104,7 +106,12 @@ class Scenario(BaseModel):
                 raise ValueError("times_s must have at least two strictly increasing values")
         elif self.times_s is not None or self.steer_rad is not None:
             raise ValueError("times_s/steer_rad belong to a 'table' scenario only")
-        driver_module(self.driver)  # a driver that exists
+        module = driver_module(self.driver)  # a driver that exists
+        check = getattr(module, "check_settings", None)
+        if check is not None:
+            object.__setattr__(self, "driver_settings", check(self))
+        elif self.driver_settings:
+            raise ValueError(f"driver '{self.driver}' takes no driver_settings")
         if abs(self.amplitude_rad) >= 0.6:
             raise ValueError(f"amplitude_rad = {self.amplitude_rad} rad is beyond any road-wheel steer angle (|delta| < 0.6 rad)")
         return self
@@ -128,9 +135,10 @@ class Scenario(BaseModel):
     def total_duration_s(self) -> float:
         return self.duration_s if self.duration_s is not None else self.window[1]
 
-    def packed(self) -> np.ndarray:
-        """The float64 vector the compiled driver reads (its module's ``PARAMS``)."""
-        return driver_module(self.driver).pack(self)
+    def packed(self, vehicle=None) -> np.ndarray:
+        """The float64 vector the compiled driver reads (its module's ``PARAMS``); a
+        closed-loop driver may read the ``vehicle``'s data (its wheelbase)."""
+        return driver_module(self.driver).pack(self, vehicle)
 
     @property
     def may_brake(self) -> bool:

@@ -46,7 +46,7 @@ import numpy as np
 from evdiff._jit import njit
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import (
-    CAUSE_COMMAND, CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
+    CAUSE_COMMAND, CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, D_TIME, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
     LOG, MEASUREMENT, STABLE, STATE, STATUS, ST_CAUSE, ST_ROWS, ST_STEPS, ST_T_LOSS, AUX,
 )
 
@@ -276,6 +276,7 @@ class Workspace:
         self.dx = STATE.zeros()
         self.work = np.zeros((5, STATE.size))
         self.drv = DRIVER.zeros()
+        self.drv[D_TIME] = -1.0  # no driver sample yet
         self.meas = MEASUREMENT.zeros()
         self.cmd = COMMAND.zeros()
         self.status = STATUS.zeros()

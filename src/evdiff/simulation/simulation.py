@@ -139,7 +139,7 @@ class Simulation:
         self.tp = V.tyre_params(self.tyre, self.scenario.road)
         self.plant = V.plant_for(self.vehicle, self.scenario.road, braking=self.scenario.may_brake)
         # the packed inputs of every solve (the scenario, the road and the limits are frozen)
-        self.dp, self.rp, self.lim = self.scenario.packed(), self.scenario.road.packed(), self.limits.packed()
+        self.dp, self.rp, self.lim = self.scenario.packed(self.vehicle), self.scenario.road.packed(), self.limits.packed()
         self.trim_torque_Nm = V.trim_torque_per_wheel(self.vehicle)
         builtin = isinstance(self.controller, BuiltinController)
         if builtin:

@@ -1,0 +1,84 @@
+"""``evdiff maneuver NAME``: a standard test manoeuvre (docs/maneuvers.md) with one vehicle
+and one controller; prints its characteristic values and pass/fail (a table, or JSON with
+``--json``) and writes ``result.json`` and its figure with ``--out``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from evdiff.cli import app
+from evdiff.cli._common import _clean, input_errors, print_json
+from evdiff.cli.run import _parse_assignments, build_controller
+
+# the command-line flags every manoeuvre may take, and the option each one sets (a
+# manoeuvre that has no such option refuses the flag by name)
+_FLAGS = {"speed": "speed_mps", "ay": "ay_mps2", "method": "method", "radius": "radius_m",
+          "find_max_speed": "find_max_speed", "mu_left": "mu_left", "mu_right": "mu_right"}
+
+
+@app.command("maneuver")
+def maneuver_command(
+    name: str = typer.Argument(..., help="the manoeuvre (evdiff maneuver list: all of them)"),
+    vehicle: str = typer.Option("fsae-ev", "--vehicle", help="preset name or path to a vehicle YAML file"),
+    controller: str = typer.Option("equal-torque", "--controller", help="equal-torque, ackermann, side-slip-pid, ..."),
+    speed: Optional[float] = typer.Option(None, "--speed", help="test or entry speed, m/s"),
+    ay: Optional[float] = typer.Option(None, "--ay", help="reference lateral acceleration, m/s^2"),
+    method: Optional[str] = typer.Option(None, "--method", help="iso4138: constant-radius or constant-speed"),
+    radius: Optional[float] = typer.Option(None, "--radius", help="circle radius, m (iso4138 constant-radius)"),
+    find_max_speed: Optional[bool] = typer.Option(None, "--find-max-speed/--no-find-max-speed",
+                                                  help="iso3888: search the highest entry speed without a cone hit"),
+    mu_left: Optional[float] = typer.Option(None, "--mu-left", help="split grip: left friction factor"),
+    mu_right: Optional[float] = typer.Option(None, "--mu-right", help="split grip: right friction factor"),
+    options: Optional[List[str]] = typer.Option(None, "--option", help="any option of the manoeuvre KEY=VALUE, repeatable"),
+    settings: Optional[List[str]] = typer.Option(None, "--set", help="controller setting KEY=VALUE, repeatable"),
+    vehicle_settings: Optional[List[str]] = typer.Option(
+        None, "--vehicle-set", help="vehicle value KEY=VALUE by dotted path, repeatable"),
+    out: Optional[Path] = typer.Option(None, "--out", help="folder for result.json and the figure"),
+    as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
+) -> None:
+    """Run a standard test manoeuvre (ISO 7401, ISO 4138, ISO 3888, sine with dwell, split
+    grip) and report its characteristic values; ``list`` names them all."""
+    from evdiff.maneuvers import registry
+    from evdiff.parameters.vehicle import load_vehicle
+
+    with input_errors():
+        if name == "list":
+            for n in registry.names():
+                typer.echo(f"{n:24s} {registry.maneuver(n).DESCRIPTION}")
+            return
+        registry.maneuver(name)  # an unknown name before anything is loaded
+        given = dict(speed=speed, ay=ay, method=method, radius=radius, find_max_speed=find_max_speed,
+                     mu_left=mu_left, mu_right=mu_right)
+        values = {_FLAGS[k]: v for k, v in given.items() if v is not None}
+        values.update(_parse_assignments(options, "--option"))
+        opts = registry.options(name, **values)
+        car = load_vehicle(vehicle)
+        changes = _parse_assignments(vehicle_settings, "--vehicle-set")
+        if changes:
+            car = car.replace(**changes)
+        ctrl, _ = build_controller(controller, _parse_assignments(settings, "--set"), car)
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+        result = registry.maneuver(name).run(car, ctrl, opts)
+        data = _clean(result.to_json())
+        if out is not None:
+            (out / "result.json").write_text(json.dumps(data, indent=2))
+            fig = result.figure()
+            fig.savefig(out / f"{name}.png", dpi=120)
+    if as_json:
+        print_json(data)
+        return
+    typer.echo(f"{name}: {result.vehicle} / {result.controller}: "
+               + ("passed" if result.passed else "failed" if result.passed is not None else "(no pass/fail)"))
+    for key, value in data.items():
+        if key in ("maneuver", "vehicle", "controller", "options", "passed"):
+            continue
+        if isinstance(value, list) and len(value) > 6:
+            value = f"[{len(value)} values]"
+        typer.echo(f"  {key}: {value}")
+    if out is not None:
+        typer.echo(f"wrote {out / 'result.json'}, {out / f'{name}.png'}")
