@@ -4,24 +4,12 @@ input errors into a one-line message and exit code 2 (no traceback for bad input
 from __future__ import annotations
 
 import json
-import math
 from contextlib import contextmanager
 
 import typer
 
+from evdiff._json import jsonable as _clean
 from evdiff.errors import EvdiffInputError
-
-
-def _clean(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if hasattr(value, "item"):  # numpy scalar
-        return _clean(value.item())
-    return value
 
 
 def print_json(obj) -> None:

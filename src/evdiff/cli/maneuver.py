@@ -1,4 +1,4 @@
-"""``evdiff maneuver NAME``: a standard test manoeuvre (docs/maneuvers.md) with one vehicle
+"""``evdiff maneuver NAME``: a standard test manoeuvre (docs/maneuvers/README.md) with one vehicle
 and one controller; prints its characteristic values and pass/fail (a table, or JSON with
 ``--json``) and writes ``result.json`` and its figure with ``--out``."""
 
@@ -37,7 +37,12 @@ def maneuver_command(
     settings: Optional[List[str]] = typer.Option(None, "--set", help="controller setting KEY=VALUE, repeatable"),
     vehicle_settings: Optional[List[str]] = typer.Option(
         None, "--vehicle-set", help="vehicle value KEY=VALUE by dotted path, repeatable"),
-    out: Optional[Path] = typer.Option(None, "--out", help="folder for result.json and the figure"),
+    controllers: Optional[str] = typer.Option(
+        None, "--controllers", help="'all': comma-separated controllers (default equal-torque,ackermann,side-slip-pid)"),
+    executor: str = typer.Option("processes", "--executor", help="'all': processes, dask or serial"),
+    workers: Optional[int] = typer.Option(None, "--workers", help="'all': worker processes (default: the CPUs)"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="'all': address of a Dask scheduler"),
+    out: Optional[Path] = typer.Option(None, "--out", help="folder for result.json and the figure ('all': the league table)"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
 ) -> None:
     """Run a standard test manoeuvre (ISO 7401, ISO 4138, ISO 3888, sine with dwell, split
@@ -50,6 +55,13 @@ def maneuver_command(
             for n in registry.names():
                 typer.echo(f"{n:24s} {registry.maneuver(n).DESCRIPTION}")
             return
+        if name == "all":
+            _league(vehicle, controllers, executor, workers, scheduler, out, as_json,
+                    any(v is not None for v in (speed, ay, method, radius, find_max_speed, mu_left, mu_right))
+                    or bool(options or settings or vehicle_settings))
+            return
+        if controllers is not None or workers is not None or scheduler is not None:
+            raise registry.ManeuverError("--controllers, --workers and --scheduler belong to 'evdiff maneuver all'")
         registry.maneuver(name)  # an unknown name before anything is loaded
         given = dict(speed=speed, ay=ay, method=method, radius=radius, find_max_speed=find_max_speed,
                      mu_left=mu_left, mu_right=mu_right)
@@ -82,3 +94,22 @@ def maneuver_command(
         typer.echo(f"  {key}: {value}")
     if out is not None:
         typer.echo(f"wrote {out / 'result.json'}, {out / f'{name}.png'}")
+
+
+def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, extra) -> None:
+    from evdiff.maneuvers import league, registry
+
+    if extra:
+        raise registry.ManeuverError("'evdiff maneuver all' runs every manoeuvre with its default options: "
+                                     "drop the manoeuvre and controller options (run one manoeuvre to set them)")
+    if out is None:
+        raise registry.ManeuverError("'evdiff maneuver all' needs --out DIR (the league table and figures go there)")
+    names = [c.strip() for c in (controllers or ",".join(league.PAPER_CONTROLLERS)).split(",") if c.strip()]
+    rows = league.run_league(vehicle, names, out, executor=executor, workers=workers, scheduler=scheduler)
+    if as_json:
+        print_json(rows)
+    else:
+        typer.echo((out / "league.md").read_text())
+        typer.echo(f"wrote {out / 'league.csv'}, {out / 'league.md'}, {out / 'results.json'} and one figure per manoeuvre")
+    if rows and all(r["error"] for r in rows):
+        raise typer.Exit(code=1)

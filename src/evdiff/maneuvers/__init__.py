@@ -7,7 +7,7 @@ characteristic values, the runs, a figure). ``evdiff maneuver NAME`` on the comm
     res = run_maneuver("iso7401-step", "fsae-ev", "side-slip-pid", speed_mps=22.2)
     res.to_json(); res.figure().savefig("step.png")
 
-Definitions, choices and sources: docs/maneuvers.md.
+Definitions, choices and sources: docs/maneuvers/README.md.
 """
 
 from evdiff.maneuvers.base import ManeuverResult

@@ -31,7 +31,7 @@ class ManeuverOptions(BaseModel):
 class ManeuverResult:
     """One manoeuvre with one vehicle and one controller.
 
-    ``values`` holds the characteristic values under the keys docs/maneuvers.md gives for
+    ``values`` holds the characteristic values under the keys docs/maneuvers/README.md gives for
     the manoeuvre (plain floats, bools, strings and lists: it is what ``--json`` prints);
     ``passed`` is None where the standard has no pass/fail; ``solutions`` are the runs it
     made (their names in ``labels``), for figures and further analysis."""

@@ -9,6 +9,8 @@ from pydantic import ValidationError
 
 from evdiff.errors import ManeuverError
 
+__all__ = ["ManeuverError", "maneuver", "names", "options", "register", "run_maneuver"]
+
 # module names in this folder, in the order the league table lists them
 _BUILTIN = ()
 _REGISTRY: dict = {}

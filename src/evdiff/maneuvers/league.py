@@ -1,0 +1,139 @@
+"""The league table: every manoeuvre for every controller on one vehicle, run in parallel
+on the sweep executors (processes or Dask), into ``league.csv`` (one row per manoeuvre and
+controller), ``league.md`` (manoeuvre x controller: pass/fail and the key value),
+``results.json`` and one figure per manoeuvre with the controllers overlaid.
+
+Each manoeuvre runs with its default options (docs/maneuvers/); a manoeuvre that fails
+with an error is a row with its error, never the end of the table.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+from evdiff._json import jsonable
+from evdiff.errors import ManeuverError
+from evdiff.maneuvers.registry import maneuver, names, options
+
+PAPER_CONTROLLERS = ("equal-torque", "ackermann", "side-slip-pid")
+
+
+def run_task(name: str, vehicle_data: dict, origin: str, controller: str):
+    """One manoeuvre with one controller (in a worker): its :class:`ManeuverResult`."""
+    from evdiff.parameters.vehicle import validate_vehicle
+    from evdiff.sweeps.runner import _make_controller
+
+    car = validate_vehicle(dict(vehicle_data), origin=origin)
+    return maneuver(name).run(car, _make_controller(controller, {}), options(name))
+
+
+def _cell(row: dict) -> str:
+    if row["error"]:
+        return "error"
+    verdict = {True: "pass", False: "FAIL", None: ""}[row["passed"]]
+    value = row["value"]
+    text = f"{value:.4g}" if isinstance(value, float) and math.isfinite(value) else ("" if value is None else str(value))
+    stable = "" if row["stable"] in (True, None) else " (lost)"
+    return " ".join(p for p in (verdict, text) if p) + stable or "-"
+
+
+def _overlay(name: str, results: list):
+    """The manoeuvre's figure of several results (its ``figure_many`` if it has one), else
+    steer and yaw rate of each controller's first run against time."""
+    m = maneuver(name)
+    if hasattr(m, "figure_many"):
+        return m.figure_many(results)
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 5.5))
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    for res in results:
+        if not res.solutions:
+            continue
+        sol = res.solutions[0]
+        ax1.plot(sol.t, sol["steer_rad"], label=res.controller)
+        ax2.plot(sol.t, sol["yaw_rate_radps"], label=res.controller)
+    ax1.set_ylabel("steer delta (rad)")
+    ax2.set_ylabel("yaw rate r (rad/s)")
+    ax2.set_xlabel("time t (s)")
+    ax1.legend(loc="best", fontsize=8)
+    fig.suptitle(f"{name}: {results[0].vehicle if results else ''}")
+    return fig
+
+
+def run_league(vehicle, controllers=PAPER_CONTROLLERS, out_dir=None, *, maneuvers=None, executor="processes",
+               workers: int | None = None, scheduler: str | None = None, progress: bool | None = None):
+    """Every manoeuvre (or those named) for every controller on ``vehicle`` (a name, a
+    file or a Vehicle). Returns the rows (dicts); with ``out_dir`` writes the table, the
+    results and the figures there."""
+    from evdiff.parameters.vehicle import Vehicle, load_vehicle
+    from evdiff.sweeps.executors import make_executor
+
+    car = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
+    chosen = list(maneuvers) if maneuvers else names()
+    if not chosen:
+        raise ManeuverError("no manoeuvre is registered")
+    for n in chosen:
+        maneuver(n)
+    controllers = list(controllers)
+    if not controllers:
+        raise ManeuverError("give at least one controller")
+    out = Path(out_dir) if out_dir is not None else None
+    if out is not None:
+        if out.exists() and not out.is_dir():
+            raise ManeuverError(f"--out {out}: exists and is not a folder")
+        out.mkdir(parents=True, exist_ok=True)
+    data = car.model_dump(mode="json")
+    tasks = {(n, c): (n, data, f"vehicle {car.name}", c) for n in chosen for c in controllers}
+    results, rows = {}, []
+    if progress is None:
+        progress = sys.stderr.isatty()
+    from rich.progress import Progress
+
+    with make_executor(executor, workers, scheduler) as ex, Progress(disable=not progress, transient=True) as bar:
+        job = bar.add_task("manoeuvres", total=len(tasks))
+        for key, res in ex.run_tasks(run_task, tasks):
+            results[key] = res
+            bar.advance(job)
+    for n in chosen:
+        key_name = maneuver(n).KEY
+        for c in controllers:
+            res = results[(n, c)]
+            if isinstance(res, BaseException):
+                rows.append({"maneuver": n, "controller": c, "passed": None, "stable": None, "key": key_name,
+                             "value": None, "error": f"{type(res).__name__}: {res}"})
+                continue
+            rows.append({"maneuver": n, "controller": c, "passed": res.passed, "stable": res.values.get("stable"),
+                         "key": key_name, "value": res.values.get(key_name), "error": ""})
+    if out is not None:
+        _write(out, car.name, chosen, controllers, rows, results)
+    return rows
+
+
+def _write(out: Path, vehicle: str, chosen, controllers, rows, results) -> None:
+    with open(out / "league.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    by = {(r["maneuver"], r["controller"]): r for r in rows}
+    lines = [f"# League table: {vehicle}", "",
+             "Each manoeuvre with its default options (docs/maneuvers/); a cell is pass/FAIL where the "
+             "standard has a verdict, then the key value; '(lost)' marks a run that lost stability.", "",
+             "| manoeuvre | key value | " + " | ".join(controllers) + " |",
+             "|---|---|" + "---|" * len(controllers)]
+    for n in chosen:
+        lines.append(f"| {n} | {maneuver(n).KEY} | " + " | ".join(_cell(by[(n, c)]) for c in controllers) + " |")
+    errors = [r for r in rows if r["error"]]
+    if errors:
+        lines += ["", "Errors:", ""] + [f"- {r['maneuver']} / {r['controller']}: {r['error']}" for r in errors]
+    (out / "league.md").write_text("\n".join(lines) + "\n")
+    (out / "results.json").write_text(json.dumps(
+        jsonable([res.to_json() for res in results.values() if not isinstance(res, BaseException)]), indent=2))
+    for n in chosen:
+        ok = [results[(n, c)] for c in controllers if not isinstance(results[(n, c)], BaseException)]
+        if ok:
+            _overlay(n, ok).savefig(out / f"{n}.png", dpi=110)
