@@ -121,3 +121,11 @@ def test_the_command_line(tmp_path):
     assert res.exit_code == 2 and "unknown manoeuvre 'nope'" in res.output
     res = runner.invoke(app, ["maneuver", "all"])
     assert res.exit_code == 2 and "needs --out" in res.output
+    f = tmp_path / "a-file"
+    f.write_text("x")
+    for bad in (f, f / "below"):
+        res = runner.invoke(app, ["maneuver", "test-step", "--out", str(bad)])
+        assert res.exit_code == 2 and "--out" in res.output
+    # a manoeuvre refused at run time writes nothing
+    res = runner.invoke(app, ["maneuver", "test-broken", "--out", str(tmp_path / "none")])
+    assert res.exit_code != 0 and not (tmp_path / "none").exists()

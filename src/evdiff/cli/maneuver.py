@@ -13,6 +13,7 @@ import typer
 from evdiff.cli import app
 from evdiff.cli._common import _clean, input_errors, print_json
 from evdiff.cli.run import _parse_assignments, build_controller
+from evdiff.maneuvers.league import check_output_folder
 
 # the command-line flags every manoeuvre may take, and the option each one sets (a
 # manoeuvre that has no such option refuses the flag by name)
@@ -74,10 +75,11 @@ def maneuver_command(
             car = car.replace(**changes)
         ctrl, _ = build_controller(controller, _parse_assignments(settings, "--set"), car)
         if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
+            check_output_folder(out)
         result = registry.maneuver(name).run(car, ctrl, opts)
         data = _clean(result.to_json())
         if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
             (out / "result.json").write_text(json.dumps(data, indent=2))
             fig = result.figure()
             fig.savefig(out / f"{name}.png", dpi=120)

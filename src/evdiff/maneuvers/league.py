@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -29,6 +30,26 @@ def run_task(name: str, vehicle_data: dict, origin: str, controller: str):
 
     car = validate_vehicle(dict(vehicle_data), origin=origin)
     return maneuver(name).run(car, _make_controller(controller, {}), options(name))
+
+
+def check_output_folder(out: Path) -> None:
+    """Refuse an output folder that cannot be used, before anything runs (it is created
+    only when there is something to write): an existing file, a path below a file, a
+    parent that is not writable."""
+    out = Path(out)
+    if out.exists():
+        if not out.is_dir():
+            raise ManeuverError(f"--out {out}: exists and is not a folder")
+        if not os.access(out, os.W_OK):
+            raise ManeuverError(f"--out {out}: the folder is not writable")
+        return
+    parent = out.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ManeuverError(f"--out {out}: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK):
+        raise ManeuverError(f"--out {out}: cannot create it in {parent} (not writable)")
 
 
 def _cell(row: dict) -> str:
@@ -84,9 +105,7 @@ def run_league(vehicle, controllers=PAPER_CONTROLLERS, out_dir=None, *, maneuver
         raise ManeuverError("give at least one controller")
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
-        if out.exists() and not out.is_dir():
-            raise ManeuverError(f"--out {out}: exists and is not a folder")
-        out.mkdir(parents=True, exist_ok=True)
+        check_output_folder(out)
     data = car.model_dump(mode="json")
     tasks = {(n, c): (n, data, f"vehicle {car.name}", c) for n in chosen for c in controllers}
     results, rows = {}, []
@@ -110,6 +129,7 @@ def run_league(vehicle, controllers=PAPER_CONTROLLERS, out_dir=None, *, maneuver
             rows.append({"maneuver": n, "controller": c, "passed": res.passed, "stable": res.values.get("stable"),
                          "key": key_name, "value": res.values.get(key_name), "error": ""})
     if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
         _write(out, car.name, chosen, controllers, rows, results)
     return rows
 
