@@ -12,7 +12,7 @@ from evdiff.errors import ManeuverError
 __all__ = ["ManeuverError", "maneuver", "names", "options", "register", "run_maneuver"]
 
 # module names in this folder, in the order the league table lists them
-_BUILTIN = ("iso3888", "split_mu")
+_BUILTIN = ("iso4138", "iso3888", "split_mu")
 _REGISTRY: dict = {}
 
 
