@@ -100,6 +100,10 @@ class Wheels(_Section):
 class Steering(_Section):
     mode: Literal["single", "ackermann"] = Field(
         description="'single': both fronts at delta; 'ackermann': left/right from cot(delta) = (cot d1 + cot d2)/2")
+    ratio: float = Field(
+        default=5.0, ge=1.0, le=30.0,
+        description="steering ratio: steering-wheel angle per road-wheel angle (-); only converts a "
+                    "road-wheel angle to the steering-wheel angle a standard reports")
 
 
 class Motor(_Section):

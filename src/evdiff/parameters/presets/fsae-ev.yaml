@@ -41,6 +41,7 @@ wheels:
 
 steering:
   mode: ackermann  # the paper's single delta is the cot-average of the two front angles (docs/model.md section 2); left/right follow from 100 % Ackermann geometry
+  ratio: 5.0      # steering-wheel per road-wheel angle; the paper gives none: FSAE cars run roughly 4-6:1 (quick, direct racks, no power assistance), 5.0 the middle; used only to report steering-wheel angles (ISO 7401)
 
 powertrain:
   motors:                   # Table 1: one motor per rear wheel (the paper's electronic differential)
