@@ -10,7 +10,7 @@ from pydantic import ValidationError
 from evdiff.errors import ManeuverError
 
 # module names in this folder, in the order the league table lists them
-_BUILTIN = ()
+_BUILTIN = ("sine_with_dwell",)
 _REGISTRY: dict = {}
 
 
