@@ -67,7 +67,7 @@ def test_displacement_of_a_constant_acceleration_is_a_t_squared_over_2():
 
 def test_zero_phase_filter_keeps_the_timing():
     """The phaseless Butterworth (forward and backward) leaves a slow sine's zero crossing
-    where it is (a causal 6 Hz 6-pole filter would delay a 0.7 Hz sine by ~40 ms)."""
+    where it is (a causal 6 Hz 6-pole filter would delay a 0.7 Hz sine by ~0.1 s)."""
     t = np.arange(0.0, 6.0, DT)
     x = np.sin(2 * math.pi * 0.7 * t)
     y = swd.zero_phase_lowpass(x, DT, 6.0, 6)
