@@ -73,7 +73,15 @@ def maneuver_command(
         changes = _parse_assignments(vehicle_settings, "--vehicle-set")
         if changes:
             car = car.replace(**changes)
-        ctrl, _ = build_controller(controller, _parse_assignments(settings, "--set"), car)
+        if ":" in controller:  # a user's class, "package.module:Class" (as in sweeps)
+            from evdiff.sweeps.runner import _make_controller
+
+            try:
+                ctrl = _make_controller(controller, _parse_assignments(settings, "--set"))
+            except (ImportError, AttributeError) as exc:
+                raise registry.ManeuverError(f"--controller {controller}: cannot load it ({exc})") from None
+        else:
+            ctrl, _ = build_controller(controller, _parse_assignments(settings, "--set"), car)
         if out is not None:
             check_output_folder(out)
         result = registry.maneuver(name).run(car, ctrl, opts)
