@@ -157,6 +157,7 @@ MEASUREMENT = Layout("measurement", [
     Row("ay_mps2", "m/s^2", "lateral acceleration at the sample instant"),
     Row("roll_rad", "rad", "roll angle"),
     Row("roll_rate_radps", "rad/s", "roll rate"),
+    Row("speed_over_ground_mps", "m/s", "speed of the mass centre over the ground (what a GNSS receiver measures)"),
 ])
 M_T, M_VX, M_VY = MEASUREMENT["t_s"], MEASUREMENT["vx_mps"], MEASUREMENT["vy_mps"]
 M_BETA, M_R, M_DELTA = MEASUREMENT["side_slip_rad"], MEASUREMENT["yaw_rate_radps"], MEASUREMENT["steer_rad"]
@@ -165,6 +166,7 @@ M_W1 = MEASUREMENT.wheels("wheel_speed_{w}_radps")
 M_W3, M_W4 = M_W1 + 2, M_W1 + 3
 M_AX, M_AY = MEASUREMENT["ax_mps2"], MEASUREMENT["ay_mps2"]
 M_PHI, M_P = MEASUREMENT["roll_rad"], MEASUREMENT["roll_rate_radps"]
+M_SOG = MEASUREMENT["speed_over_ground_mps"]
 N_MEAS = MEASUREMENT.size
 
 # --- vehicle parameters, packed from a vehicle file -----------------------------------------------
