@@ -40,9 +40,14 @@ def maneuver_command(
         None, "--vehicle-set", help="vehicle value KEY=VALUE by dotted path, repeatable"),
     controllers: Optional[str] = typer.Option(
         None, "--controllers", help="'all': comma-separated controllers (default equal-torque,ackermann,side-slip-pid)"),
+    sensing: Optional[str] = typer.Option(
+        None, "--sensing", help="'all': comma-separated sensing cases, 'truth' (the default) or SENSORS+ESTIMATOR "
+                                "(e.g. truth,automotive+ekf,automotive+kinematic)"),
     executor: str = typer.Option("processes", "--executor", help="'all': processes, dask or serial"),
     workers: Optional[int] = typer.Option(None, "--workers", help="'all': worker processes (default: the CPUs)"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="'all': address of a Dask scheduler"),
+    sensors: Optional[str] = typer.Option(None, "--sensors", help="the controller's sensors: ideal, automotive or a YAML file"),
+    estimator: Optional[str] = typer.Option(None, "--estimator", help="side-slip and speed estimator: kinematic, linear-kf, ekf, blend"),
     out: Optional[Path] = typer.Option(None, "--out", help="folder for result.json and the figure ('all': the league table)"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
 ) -> None:
@@ -58,11 +63,13 @@ def maneuver_command(
             return
         if name == "all":
             _league(vehicle, controllers, executor, workers, scheduler, out, as_json,
-                    any(v is not None for v in (speed, ay, method, radius, find_max_speed, mu_left, mu_right))
-                    or bool(options or settings or vehicle_settings))
+                    any(v is not None for v in (speed, ay, method, radius, find_max_speed, mu_left, mu_right,
+                                                sensors, estimator))
+                    or bool(options or settings or vehicle_settings), sensing)
             return
-        if controllers is not None or workers is not None or scheduler is not None:
-            raise registry.ManeuverError("--controllers, --workers and --scheduler belong to 'evdiff maneuver all'")
+        if controllers is not None or workers is not None or scheduler is not None or sensing is not None:
+            raise registry.ManeuverError(
+                "--controllers, --sensing, --workers and --scheduler belong to 'evdiff maneuver all'")
         registry.maneuver(name)  # an unknown name before anything is loaded
         given = dict(speed=speed, ay=ay, method=method, radius=radius, find_max_speed=find_max_speed,
                      mu_left=mu_left, mu_right=mu_right)
@@ -82,6 +89,10 @@ def maneuver_command(
                 raise registry.ManeuverError(f"--controller {controller}: cannot load it ({exc})") from None
         else:
             ctrl, _ = build_controller(controller, _parse_assignments(settings, "--set"), car)
+        if sensors is not None or estimator is not None:
+            from evdiff.simulation.sensing import with_sensing
+
+            ctrl = with_sensing(ctrl, "ideal" if sensors is None else sensors, estimator)
         if out is not None:
             check_output_folder(out)
         result = registry.maneuver(name).run(car, ctrl, opts)
@@ -106,7 +117,7 @@ def maneuver_command(
         typer.echo(f"wrote {out / 'result.json'}, {out / f'{name}.png'}")
 
 
-def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, extra) -> None:
+def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, extra, sensing) -> None:
     from evdiff.maneuvers import league, registry
 
     if extra:
@@ -115,7 +126,9 @@ def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, ex
     if out is None:
         raise registry.ManeuverError("'evdiff maneuver all' needs --out DIR (the league table and figures go there)")
     names = [c.strip() for c in (controllers or ",".join(league.PAPER_CONTROLLERS)).split(",") if c.strip()]
-    rows = league.run_league(vehicle, names, out, executor=executor, workers=workers, scheduler=scheduler)
+    cases = [z.strip() for z in (sensing or "truth").split(",") if z.strip()]
+    rows = league.run_league(vehicle, names, out, executor=executor, workers=workers, scheduler=scheduler,
+                             sensing=cases)
     if as_json:
         print_json(rows)
     else:

@@ -213,6 +213,12 @@ def run(
         None, "--set", help="controller setting KEY=VALUE, repeatable (e.g. side_slip.kp=0.5, sample_time_s=0.002)"),
     vehicle_settings: Optional[List[str]] = typer.Option(
         None, "--vehicle-set", help="vehicle value KEY=VALUE by dotted path, repeatable (e.g. chassis.mass_kg=300)"),
+    sensors: Optional[str] = typer.Option(
+        None, "--sensors", help="what the controller's sensors are: ideal, automotive or a sensors YAML file "
+                                "(default: the controller sees the true states)"),
+    estimator: Optional[str] = typer.Option(
+        None, "--estimator", help="side-slip and speed estimator the controller runs on: kinematic, linear-kf, "
+                                  "ekf or blend (default: the true side slip and speed)"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
 ) -> None:
     """Simulate one electronic differential through one scenario and report the paper's
@@ -229,7 +235,7 @@ def run(
             car = car.replace(**changes)
         ctrl, sample_time = build_controller(controller, _parse_assignments(settings, "--set"), car)
         sc = build_scenario(scenario, amplitude, frequency, speed, duration)
-        sol = Simulation(car, ctrl, sc, sample_time_s=sample_time).solve()
+        sol = Simulation(car, ctrl, sc, sample_time_s=sample_time, sensors=sensors, estimator=estimator).solve()
         result = run_result(sol, sc)
         if out is not None:
             out.mkdir(parents=True, exist_ok=True)

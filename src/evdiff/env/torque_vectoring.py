@@ -23,12 +23,16 @@ and policy frequencies.
 
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from evdiff.layout import WHEELS, Layout, Row
-from evdiff.models.layout import AUX, CAUSE_NAMES, COMMAND, M_BETA, M_DELTA, M_R, M_VX, MEASUREMENT, NORMAL_ENDS, ST_CAUSE
+from evdiff.models.layout import (
+    AUX, CAUSE_NAMES, COMMAND, M_DELTA, M_VX, MEASUREMENT, NORMAL_ENDS, S_R, S_VX, S_VY, ST_CAUSE,
+)
 from evdiff.parameters.vehicle import Vehicle
 from evdiff.scenarios.scenario import Scenario
 from evdiff.simulation.simulation import Simulation, StabilityLimits
@@ -43,10 +47,10 @@ OBS_NAMES = OBSERVATION.names
 _BOUND = {"vx_mps": 100.0, "vy_mps": 50.0, "side_slip_rad": np.pi, "yaw_rate_radps": 20.0,
           "yaw_rate_target_radps": 20.0, "steer_rad": 1.0, "vx_target_mps": 100.0, "brake_demand": 1.0,
           **{f"wheel_speed_{w}_radps": 1000.0 for w in WHEELS},
-          "ax_mps2": 200.0, "ay_mps2": 200.0, "roll_rad": 1.0, "roll_rate_radps": 50.0}
+          "ax_mps2": 200.0, "ay_mps2": 200.0, "roll_rad": 1.0, "roll_rate_radps": 50.0, "speed_over_ground_mps": 100.0}
 OBS_HIGH = np.array([_BOUND[n] for n in OBS_NAMES], dtype=np.float32)
 OBS_LOW = -OBS_HIGH
-OBS_LOW[OBSERVATION["vx_mps"]] = OBS_LOW[OBSERVATION["brake_demand"]] = 0.0
+OBS_LOW[OBSERVATION["vx_mps"]] = OBS_LOW[OBSERVATION["brake_demand"]] = OBS_LOW[OBSERVATION["speed_over_ground_mps"]] = 0.0
 BETA_SCALE = 0.01  # rad
 YAW_SCALE = 0.1  # rad/s
 _FROM_MEAS = np.array([MEASUREMENT[n] if n in MEASUREMENT else -1 for n in OBS_NAMES])
@@ -75,8 +79,11 @@ class TorqueVectoringEnv(gym.Env):
 
     def __init__(self, vehicle: Vehicle | str = "fsae-ev", scenario: Scenario | str = "step-0.1", *,
                  policy_frequency_Hz: float = 100.0, yaw_rate_weight: float = 1.0,
-                 limits: StabilityLimits | None = None, record: bool = False):
-        self._sim = Simulation(vehicle, None, scenario, limits=limits)
+                 limits: StabilityLimits | None = None, record: bool = False, sensors=None,
+                 estimator: str | None = None):
+        # sensors / estimator: what the agent observes (evdiff.simulation.sensing); the reward
+        # stays on the true states
+        self._sim = Simulation(vehicle, None, scenario, limits=limits, sensors=sensors, estimator=estimator)
         self.vehicle, self.scenario, self.ts = self._sim.vehicle, self._sim.scenario, self._sim.ts
         ratio = 1.0 / (policy_frequency_Hz * self.ts)
         self.n_plant = int(round(ratio))
@@ -123,9 +130,10 @@ class TorqueVectoringEnv(gym.Env):
             running = self._stepper.advance()
             if not running:
                 break
-            m = ws.meas
-            r_err = m[M_VX] * m[M_DELTA] / self._l - m[M_R]
-            cost += (m[M_BETA] / BETA_SCALE) ** 2 + self.yaw_rate_weight * (r_err / YAW_SCALE) ** 2
+            x = ws.x  # the reward is on the true states, whatever the agent observes
+            vx, beta = x[S_VX], math.atan(x[S_VY] / max(x[S_VX], 1e-3))
+            r_err = vx * ws.meas[M_DELTA] / self._l - x[S_R]
+            cost += (beta / BETA_SCALE) ** 2 + self.yaw_rate_weight * (r_err / YAW_SCALE) ** 2
             n += 1
         terminated = CAUSE_NAMES[int(ws.status[ST_CAUSE])] not in NORMAL_ENDS
         truncated = not terminated and not running

@@ -23,13 +23,29 @@ from evdiff.maneuvers.registry import maneuver, names, options
 PAPER_CONTROLLERS = ("equal-torque", "ackermann", "side-slip-pid")
 
 
-def run_task(name: str, vehicle_data: dict, origin: str, controller: str):
-    """One manoeuvre with one controller (in a worker): its :class:`ManeuverResult`."""
+def run_task(name: str, vehicle_data: dict, origin: str, controller: str, sensing: str = "truth"):
+    """One manoeuvre with one controller (in a worker), seeing the car through ``sensing``
+    (:func:`parse_sensing`): its :class:`ManeuverResult`."""
     from evdiff.parameters.vehicle import validate_vehicle
+    from evdiff.simulation.sensing import with_sensing
     from evdiff.sweeps.runner import _make_controller
 
     car = validate_vehicle(dict(vehicle_data), origin=origin)
-    return maneuver(name).run(car, _make_controller(controller, {}), options(name))
+    ctrl = _make_controller(controller, {})
+    spec = parse_sensing(sensing)
+    if spec is not None:
+        ctrl = with_sensing(ctrl, *spec)
+    return maneuver(name).run(car, ctrl, options(name))
+
+
+def parse_sensing(text: str):
+    """'truth' (the controller sees the true states: the paper's), 'SENSORS' (sensors,
+    true side slip and speed) or 'SENSORS+ESTIMATOR' (e.g. 'automotive+ekf')."""
+    text = text.strip()
+    if text in ("", "truth"):
+        return None
+    sensors, _, est = text.partition("+")
+    return (sensors, est or None)
 
 
 def check_output_folder(out: Path) -> None:
@@ -87,10 +103,12 @@ def _overlay(name: str, results: list):
 
 
 def run_league(vehicle, controllers=PAPER_CONTROLLERS, out_dir=None, *, maneuvers=None, executor="processes",
-               workers: int | None = None, scheduler: str | None = None, progress: bool | None = None):
+               workers: int | None = None, scheduler: str | None = None, progress: bool | None = None,
+               sensing=("truth",)):
     """Every manoeuvre (or those named) for every controller on ``vehicle`` (a name, a
-    file or a Vehicle). Returns the rows (dicts); with ``out_dir`` writes the table, the
-    results and the figures there."""
+    file or a Vehicle), for every ``sensing`` (:func:`parse_sensing`: 'truth',
+    'automotive+ekf', ...). Returns the rows (dicts); with ``out_dir`` writes the table,
+    the results and the figures there."""
     from evdiff.parameters.vehicle import Vehicle, load_vehicle
     from evdiff.sweeps.executors import make_executor
 
@@ -100,14 +118,24 @@ def run_league(vehicle, controllers=PAPER_CONTROLLERS, out_dir=None, *, maneuver
         raise ManeuverError("no manoeuvre is registered")
     for n in chosen:
         maneuver(n)
-    controllers = list(controllers)
+    sensing = list(sensing) or ["truth"]
+    for z in sensing:
+        spec = parse_sensing(z)
+        if spec is not None:
+            from evdiff.simulation.sensing import SensingSpec, _check
+
+            _check(SensingSpec(*spec))
+    # a controller column per controller and sensing ('side-slip-pid' or 'side-slip-pid @ automotive+ekf')
+    columns = [(c, z) for z in sensing for c in controllers]
+    controllers = [c if z == "truth" else f"{c} @ {z}" for c, z in columns]
     if not controllers:
         raise ManeuverError("give at least one controller")
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
         check_output_folder(out)
     data = car.model_dump(mode="json")
-    tasks = {(n, c): (n, data, f"vehicle {car.name}", c) for n in chosen for c in controllers}
+    tasks = {(n, label): (n, data, f"vehicle {car.name}", c, z)
+             for n in chosen for label, (c, z) in zip(controllers, columns)}
     results, rows = {}, []
     if progress is None:
         progress = sys.stderr.isatty()

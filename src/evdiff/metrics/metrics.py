@@ -45,6 +45,9 @@ METRICS: tuple[Metric, ...] = (
            "largest |sum over the axles of (right - left) drive torque| (the paper's car: |T_RR - T_RL|)"),
     *(Metric(f"energy_{what}_{m}_J", "float", "J", f"mechanical energy {what} by motor {m} (0 if the car has none)")
       for m in _ENERGY_ORDER for what in ("drawn", "regen")),
+    *(Metric(f"{sig}_estimate_{kind}_error_{unit}", "float", unit.replace("mps", "m/s"),
+             f"{kind} of (what the controller saw - true) {sig} over the run (0 if it saw the truth)")
+      for sig, unit in (("side_slip", "rad"), ("vx", "mps")) for kind in ("rms", "peak")),
 )
 """Every number :func:`compute_metrics` returns, in its order: the one declaration the
 results tables (sweeps) take their columns from."""
@@ -95,6 +98,11 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
         p = sol[f"power_{m}_W"]
         out[f"energy_drawn_{m}_J"] = _trapz(np.maximum(p, 0.0), t)
         out[f"energy_regen_{m}_J"] = _trapz(np.maximum(-p, 0.0), t)
+    for sig, name, unit in (("side_slip", "side_slip_rad", "rad"), ("vx", "vx_mps", "mps")):
+        seen = f"measured_{name}"
+        err = (sol[seen] - sol[name]) if seen in sol.columns and len(t) else np.zeros(1)
+        out[f"{sig}_estimate_rms_error_{unit}"] = float(np.sqrt(np.mean(err * err)))
+        out[f"{sig}_estimate_peak_error_{unit}"] = float(np.max(np.abs(err)))
     return out
 
 

@@ -285,9 +285,17 @@ ST_CAUSE, ST_T_LOSS, ST_STEPS, ST_ROWS = STATUS["cause"], STATUS["t_loss_s"], ST
 N_STATUS = STATUS.size
 
 # --- one log row: the state, the inputs and the outputs at one instant -------------------------------
+# what a run with sensors and an estimator logs beside the true signals: the measurement
+# rows the sensors change and the estimator overwrites, as the controller saw them
+SENSED = ("vx_mps", "vy_mps", "side_slip_rad", "yaw_rate_radps", "steer_rad",
+          *(f"wheel_speed_{w}_radps" for w in WHEELS), "ax_mps2", "ay_mps2", "speed_over_ground_mps")
+MEASURED = Layout("measured", [Row(f"measured_{n}", MEASUREMENT.unit(n), f"{MEASUREMENT.row(n).description}, as the "
+                                   "controller saw it (sensed, or estimated)") for n in SENSED])
+
 LOG = Layout.join("log row", [
     ("time", Layout("time", [Row("time_s", "s", "time")])),
-    ("state", STATE), ("input", INPUT), ("aux", AUX)], prefix=False)
+    ("state", STATE), ("input", INPUT), ("aux", AUX), ("measured", MEASURED)], prefix=False)
 L_T = LOG["time_s"]
 L_STATE, L_INPUT, L_AUX = LOG.offset("state"), LOG.offset("input"), LOG.offset("aux")
+L_MEAS = LOG.offset("measured")
 N_LOG = LOG.size

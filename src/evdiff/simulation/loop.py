@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -47,7 +48,7 @@ from evdiff._jit import njit
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import (
     CAUSE_COMMAND, CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, D_TIME, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
-    LOG, MEASUREMENT, STABLE, STATE, STATUS, ST_CAUSE, ST_ROWS, ST_STEPS, ST_T_LOSS, AUX,
+    LOG, MEASURED, MEASUREMENT, STABLE, STATE, STATUS, ST_CAUSE, ST_ROWS, ST_STEPS, ST_T_LOSS, AUX,
 )
 
 LAMBDA_H_MAX = 1.5
@@ -64,23 +65,34 @@ SETTINGS = Layout("loop settings", [
 CF_TS, CF_HMAX, CF_ORDER, CF_LOG_EVERY, CF_SAMPLES = (SETTINGS[r.name] for r in SETTINGS)
 
 
-def log_map(plant):
+def log_map(plant, measured: bool = False):
     """The state, input and output rows a run of ``plant`` logs
-    (:attr:`~evdiff.models.plant.Plant.logged`, in that order; column 0 is the time), as
-    runs ``(column, index, length)`` of consecutive rows: one per block of ``STATE``,
-    ``INPUT`` and ``AUX``, copied run by run (an index per value cost ~3 % of a sample)."""
+    (:attr:`~evdiff.models.plant.Plant.logged`, in that order; column 0 is the time), and,
+    if the run ``measured`` (sensors and an estimator between the car and the controller),
+    the :data:`~evdiff.models.layout.MEASURED` rows after them: runs ``(column, index,
+    length)`` of consecutive rows, one array per block of ``STATE``, ``INPUT``, ``AUX`` and
+    ``MEASUREMENT``, copied run by run (an index per value cost ~3 % of a sample)."""
     maps = []
+    names = logged_columns(plant, measured)
     for base, size in ((L_STATE, STATE.size), (L_INPUT, INPUT.size), (L_AUX, AUX.size)):
-        runs = []
-        for j, n in enumerate(plant.logged):
-            if base <= LOG[n] < base + size:
-                i = LOG[n] - base
-                if runs and runs[-1][0] + runs[-1][2] == j and runs[-1][1] + runs[-1][2] == i:
-                    runs[-1][2] += 1
-                else:
-                    runs.append([j, i, 1])
-        maps.append(np.array(runs, dtype=np.int64).reshape(-1, 3))
+        maps.append(_runs([(j, LOG[n] - base) for j, n in enumerate(names) if base <= LOG[n] < base + size]))
+    maps.append(_runs([(j, MEASUREMENT[n[len("measured_"):]]) for j, n in enumerate(names) if n in MEASURED.names]))
     return maps
+
+
+def logged_columns(plant, measured: bool = False) -> tuple:
+    """The log's columns of a run of ``plant`` (with the measured rows if it senses)."""
+    return tuple(plant.logged) + (MEASURED.names if measured else ())
+
+
+def _runs(pairs) -> np.ndarray:
+    runs = []
+    for j, i in pairs:
+        if runs and runs[-1][0] + runs[-1][2] == j and runs[-1][1] + runs[-1][2] == i:
+            runs[-1][2] += 1
+        else:
+            runs.append([j, i, 1])
+    return np.array(runs, dtype=np.int64).reshape(-1, 3)
 
 
 def state_runs(plant):
@@ -105,21 +117,33 @@ def substeps(rate, ts, h_max, order):
     return max(n, n_stiff, 1)
 
 
+@njit(inline="always")
+def _no_sensing(sp, ss, ep, es, meas):
+    """Ideal sensing and no estimator: the controller sees the true measurement."""
+
+
 @functools.cache
-def stepper(plant, driver):
+def stepper(plant, driver, sense=None):
     """The compiled ``(begin, finish, advance)`` of one sample for ``plant`` (a
-    :class:`~evdiff.models.plant.Plant`) and ``driver`` (``driver(dp, x, t, drv)``)."""
+    :class:`~evdiff.models.plant.Plant`) and ``driver`` (``driver(dp, x, t, drv)``), and
+    ``sense(sp, ss, ep, es, meas)``, the sensors and the estimator between the car's true
+    measurement and the controller (:mod:`evdiff.sensing`; None: the controller sees the
+    truth, and the measured rows are not logged)."""
+    measured = sense is not None
+    if sense is None:
+        sense = _no_sensing
     outputs, derivatives = plant.outputs, plant.derivatives
     apply_driver, apply_command, measure = plant.apply_driver, plant.apply_command, plant.measure
     loss_cause, stiffness, end_step = plant.loss_cause, plant.stiffness, plant.end_step
     keep_x0 = plant.step_events
-    runs_x, runs_u, runs_a = log_map(plant)
+    runs_x, runs_u, runs_a, runs_m = log_map(plant, measured)
     rows = state_runs(plant)
 
     @njit(inline="always")
-    def append_row(log, status, t, x, u, aux):
+    def append_row(log, status, t, x, u, aux, meas):
         """The next log row, if there is room: time, and the rows of the state, inputs and
-        outputs at that state that this plant's runs log."""
+        outputs at that state that this plant's runs log (and the measurement the controller
+        saw, if the run senses)."""
         row = int(status[ST_ROWS])
         if row >= log.shape[0]:
             return
@@ -136,6 +160,10 @@ def stepper(plant, driver):
             c, j = runs_a[r, 0], runs_a[r, 1]
             for i in range(runs_a[r, 2]):
                 log[row, c + i] = aux[j + i]
+        for r in range(runs_m.shape[0]):
+            c, j = runs_m[r, 0], runs_m[r, 1]
+            for i in range(runs_m[r, 2]):
+                log[row, c + i] = meas[j + i]
         status[ST_ROWS] = row + 1
 
     @njit(inline="always")
@@ -183,10 +211,10 @@ def stepper(plant, driver):
     # begin and finish are inlined where they are called (numba IR): the compiled loop around
     # them measured ~5 % faster than with two calls per sample (benchmarks/compare_revisions.py)
     @njit(inline="always")
-    def begin(k, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status):
-        """Sample ``k``: driver, outputs at the sample instant, loss check, measurement.
-        Returns True if the run goes on; else the last row is logged (unless the state is
-        not finite) and ``status`` says why it ended."""
+    def begin(k, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status, sp, ss, ep, es):
+        """Sample ``k``: driver, outputs at the sample instant, loss check, measurement
+        (through the sensors and the estimator). Returns True if the run goes on; else the
+        last row is logged (unless the state is not finite) and ``status`` says why it ended."""
         t = k * cfg[CF_TS]
         driver(dp, x, t, drv)
         apply_driver(u, vp, drv)
@@ -194,17 +222,21 @@ def stepper(plant, driver):
         cause = loss_cause(x, aux, lim, drv)
         if cause == STABLE and k < cfg[CF_SAMPLES]:
             measure(x, u, aux, drv, t, meas)
+            sense(sp, ss, ep, es, meas)
             return True
         if cause != STABLE:
             status[ST_CAUSE] = cause
             status[ST_T_LOSS] = t
         if cause != CAUSE_NONFINITE:
             derivatives(x, u, vp, tp, aux, dx)  # the applied torques of the held command
-            append_row(log, status, t, x, u, aux)
+            if measured:  # what the controller would have seen at the last row
+                measure(x, u, aux, drv, t, meas)
+                sense(sp, ss, ep, es, meas)
+            append_row(log, status, t, x, u, aux, meas)
         return False
 
     @njit(inline="always")
-    def finish(k, x, u, aux, dx, work, cmd, vp, tp, rp, cfg, log, status):
+    def finish(k, x, u, aux, dx, work, cmd, meas, vp, tp, rp, cfg, log, status):
         """Sample ``k``, after the controller: its command into the input, a log row if
         due, the control period integrated. Returns False if the command is not finite or the
         integrator refused."""
@@ -221,10 +253,10 @@ def stepper(plant, driver):
         if n > N_SUB_MAX:
             status[ST_CAUSE] = CAUSE_STIFF
             status[ST_T_LOSS] = t
-            append_row(log, status, t, x, u, aux)
+            append_row(log, status, t, x, u, aux, meas)
             return False
         if k % int(cfg[CF_LOG_EVERY]) == 0:
-            append_row(log, status, t, x, u, aux)
+            append_row(log, status, t, x, u, aux, meas)
         h = ts / n
         for j in range(n):
             if j > 0:
@@ -234,28 +266,29 @@ def stepper(plant, driver):
         return True
 
     @njit
-    def advance(k, x, u, aux, dx, work, drv, meas, cmd, vp, tp, rp, dp, lim, cfg, log, status):
+    def advance(k, x, u, aux, dx, work, drv, meas, cmd, vp, tp, rp, dp, lim, cfg, log, status, sp, ss, ep, es):
         """``finish`` of sample ``k`` and ``begin`` of the next, in one call: what a caller
         in Python does between two calls of its controller."""
-        if not finish(k, x, u, aux, dx, work, cmd, vp, tp, rp, cfg, log, status):
+        if not finish(k, x, u, aux, dx, work, cmd, meas, vp, tp, rp, cfg, log, status):
             return False
-        return begin(k + 1, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status)
+        return begin(k + 1, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status, sp, ss, ep, es)
 
     return begin, finish, advance
 
 
 @functools.cache
-def closed_loop(plant, driver, control):
+def closed_loop(plant, driver, control, sense=None):
     """The compiled loop of ``plant``, ``driver`` and a compiled controller step
-    ``control(cp, cs, vp, meas, cmd)``: the stepper's two halves around the controller."""
-    begin, finish, _ = stepper(plant, driver)
+    ``control(cp, cs, vp, meas, cmd)`` (seeing the car through ``sense``, see
+    :func:`stepper`): the stepper's two halves around the controller."""
+    begin, finish, _ = stepper(plant, driver, sense)
 
     @njit
-    def run(x, u, aux, dx, work, drv, meas, cmd, vp, tp, rp, dp, cp, cs, lim, cfg, log, status):
+    def run(x, u, aux, dx, work, drv, meas, cmd, vp, tp, rp, dp, cp, cs, lim, cfg, log, status, sp, ss, ep, es):
         k = 0
-        while begin(k, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status):
+        while begin(k, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status, sp, ss, ep, es):
             control(cp, cs, vp, meas, cmd)
-            if not finish(k, x, u, aux, dx, work, cmd, vp, tp, rp, cfg, log, status):
+            if not finish(k, x, u, aux, dx, work, cmd, meas, vp, tp, rp, cfg, log, status):
                 break
             k += 1
 
@@ -288,6 +321,21 @@ class Workspace:
         return self.log[:int(self.status[ST_ROWS])]
 
 
+class Sensing(NamedTuple):
+    """The sensors and the estimator of a run: the compiled ``kernel(sp, ss, ep, es, meas)``
+    (None: the controller sees the truth) and its arrays (sensor parameters and state,
+    estimator parameters and state)."""
+
+    kernel: object = None
+    sp: np.ndarray = np.zeros(1)
+    ss: np.ndarray = np.zeros(1)
+    ep: np.ndarray = np.zeros(1)
+    es: np.ndarray = np.zeros(1)
+
+
+NO_SENSING = Sensing()
+
+
 class Stepper:
     """A run driven sample by sample from Python (a Python controller, the Gymnasium
     environment), through the same compiled halves as the compiled loop::
@@ -298,16 +346,17 @@ class Stepper:
             running = stepper.advance() # finish this sample, begin the next
     """
 
-    def __init__(self, plant, driver, ws: Workspace, vp, tp, rp, dp, lim, cfg):
-        self._begin, _, self._advance = stepper(plant, driver)
+    def __init__(self, plant, driver, ws: Workspace, vp, tp, rp, dp, lim, cfg, sensing: Sensing = NO_SENSING):
+        self._begin, _, self._advance = stepper(plant, driver, sensing.kernel)
         self.ws, self.vp, self.tp, self.rp, self.dp, self.lim, self.cfg = ws, vp, tp, rp, dp, lim, cfg
+        self._z = (sensing.sp, sensing.ss, sensing.ep, sensing.es)
         self.k = 0
 
     def begin(self) -> bool:
         """Begin the first sample; True if the run goes on (the measurement is in ``ws.meas``)."""
         w = self.ws
         return bool(self._begin(self.k, w.x, w.u, w.aux, w.dx, w.drv, w.meas, self.vp, self.tp, self.rp,
-                                self.dp, self.lim, self.cfg, w.log, w.status))
+                                self.dp, self.lim, self.cfg, w.log, w.status, *self._z))
 
     def advance(self) -> bool:
         """Finish this sample with the command in ``ws.cmd`` and begin the next; True if the
@@ -315,7 +364,7 @@ class Stepper:
         w = self.ws
         self.k += 1
         return bool(self._advance(self.k - 1, w.x, w.u, w.aux, w.dx, w.work, w.drv, w.meas, w.cmd, self.vp,
-                                  self.tp, self.rp, self.dp, self.lim, self.cfg, w.log, w.status))
+                                  self.tp, self.rp, self.dp, self.lim, self.cfg, w.log, w.status, *self._z))
 
     @property
     def t(self) -> float:
@@ -323,7 +372,9 @@ class Stepper:
         return self.k * float(self.cfg[CF_TS])
 
 
-def run_compiled(plant, driver, control, ws: Workspace, vp, tp, rp, dp, cp, cs, lim, cfg) -> None:
+def run_compiled(plant, driver, control, ws: Workspace, vp, tp, rp, dp, cp, cs, lim, cfg,
+                 sensing: Sensing = NO_SENSING) -> None:
     """The whole run in the compiled loop."""
-    closed_loop(plant, driver, control)(ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, rp,
-                                        dp, cp, cs, lim, cfg, ws.log, ws.status)
+    closed_loop(plant, driver, control, sensing.kernel)(
+        ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, rp, dp, cp, cs, lim, cfg, ws.log,
+        ws.status, sensing.sp, sensing.ss, sensing.ep, sensing.es)

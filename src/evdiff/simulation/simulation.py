@@ -24,7 +24,8 @@ from evdiff.models.layout import (
 )
 from evdiff.parameters.vehicle import Vehicle, load_vehicle
 from evdiff.scenarios.scenario import Scenario, load_scenario
-from evdiff.simulation.loop import SETTINGS, Stepper, Workspace, run_compiled
+from evdiff.simulation.loop import SETTINGS, Stepper, Workspace, logged_columns, run_compiled
+from evdiff.simulation.sensing import SensingSpec, _check as _check_sensing, build as build_sensing
 from evdiff.solution import Solution
 
 
@@ -115,7 +116,7 @@ class Simulation:
     def __init__(self, vehicle, controller, scenario, *, sample_time_s: float | None = None,
                  max_step_s: float | None = None, log_every: int = 1,
                  limits: StabilityLimits | None = None, compiled: bool | None = None,
-                 method: str = "rk2"):
+                 method: str = "rk2", sensors=None, estimator: str | None = None):
         self.vehicle: Vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
         # None: the run is stepped from outside (.stepper(); the Gymnasium environment's agent)
         self.controller = make_controller(controller) if isinstance(controller, str) else controller
@@ -144,6 +145,14 @@ class Simulation:
         builtin = isinstance(self.controller, BuiltinController)
         if builtin:
             self.controller.check_vehicle(self.vehicle)  # before anything runs: a layout it cannot drive
+        # what the controller sees of the car: sensors and an estimator (simulation/sensing.py),
+        # given here or carried by the controller (with_sensing); none: the truth, as in the paper
+        if sensors is not None or estimator is not None:
+            self.sensing = SensingSpec("ideal" if sensors is None else sensors, estimator)
+            _check_sensing(self.sensing)
+        else:
+            self.sensing = getattr(self.controller, "sensing", None)
+        self.logged = logged_columns(self.plant, self.sensing is not None)
         self.compiled = builtin if compiled is None else bool(compiled)
         if self.compiled and not builtin:
             raise ValueError("only the built-in controllers run in the compiled loop")
@@ -170,12 +179,15 @@ class Simulation:
     def workspace(self, log_rows: int | None = None) -> Workspace:
         """The arrays of a run from the initial state; room for every logged row by default."""
         return Workspace(self.initial_state(), self.samples // self.log_every + 2 if log_rows is None else log_rows,
-                         len(self.plant.logged))
+                         len(self.logged))
+
+    def _sensing(self):
+        return build_sensing(self.sensing, self.vehicle, self.ts, self.scenario.speed_mps)
 
     def stepper(self, ws: Workspace) -> Stepper:
         """This run sample by sample (see :class:`~evdiff.simulation.loop.Stepper`)."""
         return Stepper(self.plant, self.scenario.drive, ws, self.vp, self.tp, self.rp, self.dp, self.lim,
-                       self.settings())
+                       self.settings(), self._sensing())
 
     def solve(self) -> Solution:
         """Run the scenario; returns a :class:`~evdiff.solution.Solution`."""
@@ -187,7 +199,7 @@ class Simulation:
         if self.compiled:
             c = self.controller
             run_compiled(self.plant, self.scenario.drive, c.kernel, ws, self.vp, self.tp, self.rp, self.dp, c.cp,
-                         c.cs, self.lim, self.settings())
+                         c.cs, self.lim, self.settings(), self._sensing())
         else:
             self._python_loop(ws)
         return self.solution(ws, time.perf_counter() - t0)
@@ -212,13 +224,19 @@ class Simulation:
         cause = CAUSE_NAMES[int(ws.status[ST_CAUSE])]
         fixed = {n: (self.scenario.road.friction if n.startswith("road_friction_") else 0.0) for n in self.plant.fixed}
         return Solution(
-            log=ws.rows, columns=self.plant.logged, fixed=fixed, wheelbase_m=self.vehicle.wheelbase_m, cause=cause,
+            log=ws.rows, columns=self.logged, fixed=fixed, wheelbase_m=self.vehicle.wheelbase_m, cause=cause,
             t_loss_s=None if cause in NORMAL_ENDS else float(ws.status[ST_T_LOSS]), controller=self.controller_name,
             scenario=self.scenario, vehicle_name=self.vehicle.name, rk4_steps=int(ws.status[ST_STEPS]),
             wall_time_s=wall_time_s,
             motors=self.vehicle.powertrain.motor_names, driven=self.vehicle.powertrain.driven_wheels(),
             meta={"sample_time_s": self.ts, "max_step_s": self.h_max, "compiled": self.compiled,
-                  "method": self.method})
+                  "method": self.method,
+                  "sensors": None if self.sensing is None else _sensors_name(self.sensing.sensors),
+                  "estimator": None if self.sensing is None else self.sensing.estimator})
+
+
+def _sensors_name(sensors) -> str:
+    return sensors if isinstance(sensors, str) else getattr(sensors, "name", type(sensors).__name__)
 
 
 def simulate(vehicle="fsae-ev", controller="side-slip-pid", scenario="step-0.1", **kwargs) -> Solution:
