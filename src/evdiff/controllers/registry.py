@@ -12,11 +12,13 @@ from evdiff.controllers.ackermann import Ackermann
 from evdiff.controllers.base import BuiltinController, Section
 from evdiff.controllers.equal_torque import EqualTorque
 from evdiff.controllers.side_slip_pid import SideSlipPID
+from evdiff.controllers.yaw_rate import YawRatePIController, YawRateSMCController
 
 _REGISTRY: dict[str, type[BuiltinController]] = {
     EqualTorque.name: EqualTorque,
     Ackermann.name: Ackermann,
     SideSlipPID.name: SideSlipPID,
+    YawRatePIController.name: YawRatePIController, YawRateSMCController.name: YawRateSMCController,
 }
 
 
