@@ -1,0 +1,291 @@
+"""Sensor models: each sensed row of the measurement vector goes through its own delay
+line, sample-and-hold, bias, Gaussian noise and quantiser (docs/sensing.md section 1).
+
+Typical use::
+
+    from evdiff.sensing.sensors import load_sensors, pack, initial_state, sense
+    sp = pack(load_sensors("automotive"), ts=1e-3)
+    ss = initial_state(sp)
+    sense(sp, ss, meas)      # every controller sample, in place on the measurement vector
+
+The noise comes from the kernel's own generator (xorshift64*, Box-Muller), whose state is
+in ``ss``: the same seed gives the same run bit for bit, and nothing else draws from it.
+The 64-bit generator state is kept as two 32-bit halves (exact in float64) and all its
+integer arithmetic stays below 2^63, so the compiled kernel and its Python execution
+(``NUMBA_DISABLE_JIT=1``) give the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from evdiff._jit import njit
+from evdiff.layout import Layout, Row, Table
+from evdiff.models.layout import M_AX, M_AY, M_DELTA, M_R, M_SOG, M_W1, N_MEAS
+
+PRESETS = Path(__file__).parent / "presets"
+MAX_DELAY_SAMPLES = 100
+"""Longest delay a channel may have, in controller samples (the ring buffers' length - 1):
+100 ms at 1 kHz, already longer than any sensor on a car's bus."""
+
+
+class SensorChannel(BaseModel):
+    """One sensor: how often it samples, its delay, bias, noise and resolution."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    rate_Hz: float = Field(default=0.0, ge=0, description="sampling rate; 0: every controller sample")
+    noise_std: float = Field(default=0.0, ge=0, description="standard deviation of white Gaussian noise, signal's unit")
+    bias: float = Field(default=0.0, description="constant offset, signal's unit")
+    delay_s: float = Field(default=0.0, ge=0, description="transport delay; a whole multiple of the controller's ts")
+    quantum: float = Field(default=0.0, ge=0, description="resolution, signal's unit; 0: none")
+
+
+class Sensors(BaseModel):
+    """The controller's sensor set. ``speed_over_ground`` None: the car has no GNSS (its
+    row then reads NaN, so nothing can use the true value by mistake)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    yaw_rate: SensorChannel = Field(default_factory=SensorChannel, description="gyro, rad/s")
+    ax: SensorChannel = Field(default_factory=SensorChannel, description="longitudinal accelerometer, m/s^2")
+    ay: SensorChannel = Field(default_factory=SensorChannel, description="lateral accelerometer, m/s^2")
+    wheel_speed: SensorChannel = Field(default_factory=SensorChannel,
+                                       description="each of the four wheel-speed sensors, rad/s")
+    steer: SensorChannel = Field(default_factory=SensorChannel, description="road-wheel steer angle, rad")
+    speed_over_ground: SensorChannel | None = Field(default=None, description="GNSS speed, m/s; None: no GNSS")
+    seed: int = Field(default=0, ge=0, le=2**53, description="seed of the noise generator (exact in float64)")
+
+
+CHANNELS = ("yaw_rate", "ax", "ay", "wheel_speed", "steer", "speed_over_ground")
+# the sensed signals, each a row of the measurement vector; the four wheels share a channel
+SIGNALS = (("yaw_rate", "yaw_rate", M_R), ("ax", "ax", M_AX), ("ay", "ay", M_AY),
+           ("wheel_speed_fl", "wheel_speed", M_W1), ("wheel_speed_fr", "wheel_speed", M_W1 + 1),
+           ("wheel_speed_rr", "wheel_speed", M_W1 + 2), ("wheel_speed_rl", "wheel_speed", M_W1 + 3),
+           ("steer", "steer", M_DELTA), ("speed_over_ground", "speed_over_ground", M_SOG))
+N_SIG = len(SIGNALS)
+
+# --- the packed parameters: a header, then one block per signal ---------------------------------------
+CHANNEL = Layout("sensor channel", [
+    Row("row", "-", "index of the signal in the measurement vector"),
+    Row("present", "flag", "1: sensed; 0: the car has no such sensor (the row reads NaN)"),
+    Row("period_samples", "-", "controller samples between two sensor samples; 0: every sample"),
+    Row("noise_std", "signal", "standard deviation of the noise"),
+    Row("bias", "signal", "constant offset"),
+    Row("delay_samples", "-", "delay in controller samples"),
+    Row("quantum", "signal", "resolution; 0: none"),
+])
+C_ROW, C_PRESENT, C_PERIOD, C_NOISE, C_BIAS, C_DELAY, C_QUANTUM = (CHANNEL[r.name] for r in CHANNEL)
+N_CH = CHANNEL.size
+PARAMS = Layout.join("sensor parameters", [
+    ("", Layout("sensors, common", [Row("sample_time_s", "s", "controller sample time ts"),
+                                    Row("seed", "-", "seed of the noise generator")])),
+    *((name, CHANNEL) for name, _, _ in SIGNALS)])
+P_TS, P_SEED = PARAMS["sample_time_s"], PARAMS["seed"]
+P_FIRST = PARAMS.offset(SIGNALS[0][0])
+assert all(PARAMS.offset(name) == P_FIRST + j * N_CH for j, (name, _, _) in enumerate(SIGNALS))
+
+# --- the state: the generator, the ring head, per signal the held value and countdown; the rings -----
+PER_SIGNAL = Layout("sensor signal state", [
+    Row("held", "signal", "the value the sensor last output (held between its samples)"),
+    Row("countdown", "-", "controller samples to the sensor's next sample (<= 0: sample now)"),
+])
+K_HELD, K_COUNT = PER_SIGNAL["held"], PER_SIGNAL["countdown"]
+N_PS = PER_SIGNAL.size
+RING = MAX_DELAY_SAMPLES + 1
+STATE = Layout.join("sensor state", [
+    ("", Layout("sensors, common state", [
+        Row("rng_hi", "-", "generator state, upper 32 bits"),
+        Row("rng_lo", "-", "generator state, lower 32 bits"),
+        Row("head", "-", "ring index the current true values are written to"),
+        Row("first_sample", "flag", "1 until the first sample (the rings are then filled with it)"),
+        Row("ring_length", "-", "length of each delay ring (the table's row count)"),
+    ])),
+    *((name, PER_SIGNAL) for name, _, _ in SIGNALS)])
+# the delay rings follow the fixed rows: a table, one column (a ring) per signal
+STATE = Layout(STATE.title, STATE.rows, Table("ring_length", tuple(
+    Row(f"{name}_ring", "signal", "delay line of the true values") for name, _, _ in SIGNALS)),
+    {name: STATE.offset(name) for name, _, _ in SIGNALS})
+K_RNG_HI, K_RNG_LO, K_HEAD, K_FIRST = STATE["rng_hi"], STATE["rng_lo"], STATE["head"], STATE["first_sample"]
+K_SIG = STATE.offset(SIGNALS[0][0])
+K_RINGS = STATE.size
+K_RING_N = STATE["ring_length"]
+assert all(STATE.offset(name) == K_SIG + j * N_PS for j, (name, _, _) in enumerate(SIGNALS))
+
+
+def load_sensors(name_or_path: str | Path | Mapping = "ideal") -> Sensors:
+    """A shipped preset by name (``"ideal"``, ``"automotive"``), a YAML file by path, or a
+    mapping of the same content. A bad value is refused with one error that names the
+    channel and the bound."""
+    if isinstance(name_or_path, Mapping):
+        data, source = dict(name_or_path), "sensors"
+    else:
+        p = Path(name_or_path)
+        if not p.suffix and (PRESETS / f"{p.name}.yaml").exists():
+            p = PRESETS / f"{p.name}.yaml"
+        if not p.exists():
+            names = sorted(q.stem for q in PRESETS.glob("*.yaml"))
+            raise ValueError(f"sensors: no preset or file '{name_or_path}' (presets: {', '.join(names)})")
+        data, source = yaml.safe_load(p.read_text()) or {}, p.name
+    try:
+        return Sensors.model_validate(data)
+    except ValidationError as err:
+        e = err.errors()[0]
+        where = ".".join(str(x) for x in e["loc"])
+        channel = str(e["loc"][0]) if e["loc"] else "?"
+        raise ValueError(f"{source}: channel '{channel}': setting '{where}': {e['msg']}"
+                         f" (got {e.get('input')!r})") from None
+
+
+def pack(sensors: Sensors, ts: float) -> np.ndarray:
+    """The packed parameters of :func:`sense` for the controller sample time ``ts`` (s).
+    Refuses a delay that is not a whole number of samples or longer than
+    :data:`MAX_DELAY_SAMPLES`, and a rate above 1/ts, naming the channel."""
+    if not (math.isfinite(ts) and ts > 0):
+        raise ValueError(f"sensors: the controller sample time ts must be > 0 s, got {ts!r}")
+    values = {"sample_time_s": ts, "seed": float(sensors.seed)}
+    for name, channel, row in SIGNALS:
+        ch = getattr(sensors, channel)
+        present = ch is not None
+        ch = ch or SensorChannel()
+        k = ch.delay_s / ts
+        if abs(k - round(k)) > 1e-6 * max(1.0, k):
+            raise ValueError(f"sensors: channel '{channel}': delay_s = {ch.delay_s} s is not a whole multiple "
+                             f"of the controller sample time ts = {ts} s")
+        if round(k) > MAX_DELAY_SAMPLES:
+            raise ValueError(f"sensors: channel '{channel}': delay_s = {ch.delay_s} s is longer than "
+                             f"{MAX_DELAY_SAMPLES} samples of ts = {ts} s")
+        if ch.rate_Hz * ts > 1.0 + 1e-9:
+            raise ValueError(f"sensors: channel '{channel}': rate_Hz = {ch.rate_Hz} is above the controller's "
+                             f"rate 1/ts = {1 / ts:g} Hz (it could not be seen)")
+        vals = {"row": row, "present": 1.0 if present else 0.0,
+                "period_samples": 0.0 if ch.rate_Hz == 0 else 1.0 / (ch.rate_Hz * ts),
+                "noise_std": ch.noise_std, "bias": ch.bias, "delay_samples": float(round(k)),
+                "quantum": ch.quantum}
+        values.update({f"{name}.{key}": v for key, v in vals.items()})
+    return PARAMS.pack(values)
+
+
+_M64 = (1 << 64) - 1
+
+
+def _splitmix64(x: int) -> int:
+    """One step of splitmix64 (Vigna): spreads a small seed over 64 bits."""
+    x = (x + 0x9E3779B97F4A7C15) & _M64
+    z = x
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _M64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _M64
+    return z ^ (z >> 31)
+
+
+def initial_state(sp: np.ndarray) -> np.ndarray:
+    """The sensors' memory at the start: the generator seeded, the rings empty (filled with
+    the first sample's values), every sensor due to sample at once."""
+    seed = int(sp[P_SEED])
+    s = _splitmix64(seed) or 0x9E3779B97F4A7C15  # xorshift must not start from 0
+    values = {name: 0.0 for name in STATE.names if name != "ring_length"}
+    values.update(rng_hi=float(s >> 32), rng_lo=float(s & 0xFFFFFFFF), first_sample=1.0)
+    ss = STATE.pack(values, np.zeros((RING, N_SIG)))
+    return ss
+
+
+_M32 = 0xFFFFFFFF
+# xorshift64* multiplier 0x2545F4914F6CDD1D as 16-bit limbs, low first
+_C0, _C1, _C2, _C3 = 0xDD1D, 0x4F6C, 0xF491, 0x2545
+_CLO, _CHI = (_C1 << 16) | _C0, (_C3 << 16) | _C2
+
+
+@njit(inline="always")
+def _mul32(a, b):
+    """(high 32 bits, low 32 bits) of a * b for a, b < 2^32, with no product above 2^34."""
+    a0, a1 = a & 0xFFFF, a >> 16
+    b0, b1 = b & 0xFFFF, b >> 16
+    mid = a1 * b0 + a0 * b1
+    low = a0 * b0 + ((mid & 0xFFFF) << 16)
+    return (low >> 32) + (mid >> 16) + a1 * b1, low & _M32
+
+
+@njit(inline="always")
+def _mul_lo32(a, b):
+    """(a * b) mod 2^32 for a, b < 2^32."""
+    return ((a & 0xFFFF) * b + ((((a >> 16) * b) & 0xFFFF) << 16)) & _M32
+
+
+@njit
+def uniform(ss):
+    """Next uniform number in (0, 1) of the generator in ``ss`` (xorshift64*, Vigna 2016;
+    the top 53 bits of the scrambled output, centred in their cell so that 0 never comes)."""
+    hi, lo = int(ss[K_RNG_HI]), int(ss[K_RNG_LO])
+    # x ^= x >> 12
+    lo ^= ((lo >> 12) | (hi << 20)) & _M32
+    hi ^= hi >> 12
+    # x ^= x << 25
+    hi ^= ((hi << 25) | (lo >> 7)) & _M32
+    lo ^= (lo << 25) & _M32
+    # x ^= x >> 27
+    lo ^= ((lo >> 27) | (hi << 5)) & _M32
+    hi ^= hi >> 27
+    ss[K_RNG_HI], ss[K_RNG_LO] = float(hi), float(lo)
+    # x * 0x2545F4914F6CDD1D mod 2^64
+    carry, out_lo = _mul32(lo, _CLO)
+    out_hi = (carry + _mul_lo32(hi, _CLO) + _mul_lo32(lo, _CHI)) & _M32
+    return ((out_hi << 21) + (out_lo >> 11) + 0.5) / 9007199254740992.0
+
+
+@njit
+def normal(ss):
+    """A standard normal number (Box-Muller, the cosine branch)."""
+    u1 = uniform(ss)
+    u2 = uniform(ss)
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@njit
+def sense(sp, ss, meas):
+    """One controller sample of every sensor, in place on the measurement vector: the true
+    value enters the channel's delay line; when the sensor samples (at its rate) it takes
+    the delayed value, adds bias and noise and quantises it; between its samples it holds.
+    Rows no sensor measures are left as they are."""
+    n = int(ss[K_RING_N])
+    head = int(ss[K_HEAD])
+    first = ss[K_FIRST] != 0.0
+    for j in range(N_SIG):
+        pb = P_FIRST + j * N_CH
+        row = int(sp[pb + C_ROW])
+        if sp[pb + C_PRESENT] == 0.0:
+            meas[row] = math.nan
+            continue
+        ring = K_RINGS + j * n
+        true = meas[row]
+        if first:
+            for i in range(n):
+                ss[ring + i] = true  # the car ran so before the first sample
+        ss[ring + head] = true
+        k = int(sp[pb + C_DELAY])
+        delayed = ss[ring + (head - k + n) % n]
+        kb = K_SIG + j * N_PS
+        period = sp[pb + C_PERIOD]
+        if period == 0.0 or ss[kb + K_COUNT] <= 1e-9:
+            y = delayed
+            if sp[pb + C_BIAS] != 0.0:
+                y += sp[pb + C_BIAS]
+            if sp[pb + C_NOISE] > 0.0:
+                y += sp[pb + C_NOISE] * normal(ss)
+            q = sp[pb + C_QUANTUM]
+            if q > 0.0:
+                y = q * math.floor(y / q + 0.5)
+            ss[kb + K_HELD] = y
+            ss[kb + K_COUNT] += period
+        meas[row] = ss[kb + K_HELD]
+        ss[kb + K_COUNT] -= 1.0
+    ss[K_HEAD] = (head + 1) % n
+    ss[K_FIRST] = 0.0
+
+
+assert N_MEAS > max(row for _, _, row in SIGNALS)
