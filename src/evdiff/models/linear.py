@@ -429,6 +429,30 @@ class LinearModel:
         d[3, 0] = k["C_delta"] / m
         return a, b, c, d
 
+    def to_control(self):
+        """The model as a python-control ``StateSpace`` (``control.ss``), with named signals.
+
+        states  ``side_slip_rad``, ``yaw_rate_radps``, ``roll_rad``, ``roll_rate_radps``
+        (x = [beta, r, phi, p] of :meth:`state_space`);
+        inputs  ``steer_rad`` (delta) and ``torque_difference_Nm`` (dT = T_R - T_L at the
+        wheels, rear track): the dFx column of B divided by R, since dT = R dFx (E21);
+        outputs ``side_slip_rad``, ``yaw_rate_radps``, ``roll_rad`` and
+        ``lateral_acceleration_mps2`` (ay, the C and D of :meth:`state_space`).
+
+        Its DC gain is the steady state (E17, E31): beta_per_delta, beta_per_dFx / R, ...;
+        its poles are :attr:`eigenvalues`. python-control is imported here, so the
+        simulator does not pay for it.
+        """
+        import control
+
+        a, b, c, d = self.state_space()
+        b = b.copy()
+        b[:, 1] /= self.wheel_radius_m  # per N m of dT instead of per N of dFx
+        d = d.copy()
+        d[:, 1] /= self.wheel_radius_m
+        return control.ss(a, b, c, d, states=list(STATE_NAMES), inputs=["steer_rad", "torque_difference_Nm"],
+                          outputs=list(OUTPUT_NAMES), name=f"linear_model_{self.speed_mps:g}_mps".replace(".", "p"))
+
     @property
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of A (complex, 1/s)."""
