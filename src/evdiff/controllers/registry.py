@@ -11,6 +11,7 @@ from __future__ import annotations
 from evdiff.controllers.ackermann import Ackermann
 from evdiff.controllers.base import BuiltinController, Section
 from evdiff.controllers.equal_torque import EqualTorque
+from evdiff.controllers.lqr import LQR
 from evdiff.controllers.side_slip_pid import SideSlipPID
 from evdiff.controllers.yaw_rate import YawRatePIController, YawRateSMCController
 
@@ -19,6 +20,7 @@ _REGISTRY: dict[str, type[BuiltinController]] = {
     Ackermann.name: Ackermann,
     SideSlipPID.name: SideSlipPID,
     YawRatePIController.name: YawRatePIController, YawRateSMCController.name: YawRateSMCController,
+    LQR.name: LQR,
 }
 
 
