@@ -45,7 +45,7 @@ def with_sensing(controller, sensors="ideal", estimator: str | None = None):
 
 
 def _check(spec: SensingSpec) -> None:
-    from evdiff.sensing.estimators import estimator
+    from evdiff.sensing.estimators.registry import estimator
     from evdiff.sensing.sensors import load_sensors
 
     try:
@@ -81,7 +81,7 @@ def build(spec: SensingSpec | None, vehicle, ts: float, vx0: float) -> Sensing:
     if spec is None:
         return NO_SENSING
     from evdiff.sensing import sensors as S
-    from evdiff.sensing.estimators import estimator
+    from evdiff.sensing.estimators.registry import estimator
 
     sensors = spec.sensors if hasattr(spec.sensors, "model_dump") else S.load_sensors(spec.sensors)
     sp = S.pack(sensors, ts)
