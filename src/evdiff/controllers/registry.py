@@ -11,12 +11,14 @@ from __future__ import annotations
 from evdiff.controllers.ackermann import Ackermann
 from evdiff.controllers.base import BuiltinController, Section
 from evdiff.controllers.equal_torque import EqualTorque
+from evdiff.controllers.mpc import MPC
 from evdiff.controllers.side_slip_pid import SideSlipPID
 
 _REGISTRY: dict[str, type[BuiltinController]] = {
     EqualTorque.name: EqualTorque,
     Ackermann.name: Ackermann,
     SideSlipPID.name: SideSlipPID,
+    MPC.name: MPC,
 }
 
 

@@ -144,9 +144,11 @@ class Simulation:
         builtin = isinstance(self.controller, BuiltinController)
         if builtin:
             self.controller.check_vehicle(self.vehicle)  # before anything runs: a layout it cannot drive
-        self.compiled = builtin if compiled is None else bool(compiled)
-        if self.compiled and not builtin:
-            raise ValueError("only the built-in controllers run in the compiled loop")
+        # a built-in without a compiled kernel (kernel = None, e.g. 'mpc') runs in the Python path
+        has_kernel = builtin and self.controller.kernel is not None
+        self.compiled = has_kernel if compiled is None else bool(compiled)
+        if self.compiled and not has_kernel:
+            raise ValueError("only the built-in controllers with a compiled kernel run in the compiled loop")
 
     @property
     def controller_name(self) -> str:
