@@ -249,7 +249,7 @@ class QP:
         return self.ad @ x0 + self.bd * delta + self.bu * dt + w
 
     def solve(self, q, lo_Nm: float, hi_Nm: float):
-        """The optimal sequence dT_0..dT_(N-1) (N m) and OSQP's status."""
+        """The optimal sequence dT_0..dT_(N-1) (N m), OSQP's status and its iterations."""
         lo = np.full(self.n, lo_Nm / self.scale)
         hi = np.full(self.n, hi_Nm / self.scale)
         self.solver.update(q=q, l=lo, u=hi)
@@ -260,7 +260,7 @@ class QP:
             raise RuntimeError(f"mpc: OSQP failed at {self.speed_mps} m/s ({res.info.status})")
         v = np.clip(v, lo, hi)  # OSQP meets the bounds to its tolerance; the command meets them exactly
         self.v = v
-        return v * self.scale, res.info.status
+        return v * self.scale, res.info.status, int(res.info.iter)
 
 
 class MPC(BuiltinController):
@@ -351,11 +351,11 @@ class MPC(BuiltinController):
                 self._w += s["disturbance_gain"] * (x0 - self._x_pred)
             dt_prev = self._dt
             q = qp.vector(x0, delta, r_ref, dt_prev, self._w)
-            plan, status = qp.solve(q, lo, hi)
+            plan, status, iterations = qp.solve(q, lo, hi)
             self._dt = float(plan[0])
             self._x_pred = qp.predict(x0, delta, self._dt, self._w)
             self.log.append({"t_s": float(meas[M_T]), "band_mps": qp.speed_mps, "lo_Nm": lo, "hi_Nm": hi,
-                             "dT_Nm": self._dt, "status": status, "x0": x0.copy(), "delta": float(delta),
+                             "dT_Nm": self._dt, "status": status, "iterations": iterations, "x0": x0.copy(), "delta": float(delta),
                              "r_ref": r_ref, "dT_prev_Nm": dt_prev, "w": self._w.copy(), "plan_Nm": plan})
         self._k += 1
         _apply(cp, cs, vp, meas, t_base, self._dt, share, self._cmd)
