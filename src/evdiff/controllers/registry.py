@@ -12,6 +12,7 @@ from evdiff.controllers.ackermann import Ackermann
 from evdiff.controllers.base import BuiltinController, Section
 from evdiff.controllers.equal_torque import EqualTorque
 from evdiff.controllers.lqr import LQR
+from evdiff.controllers.mpc import MPC
 from evdiff.controllers.side_slip_pid import SideSlipPID
 from evdiff.controllers.yaw_rate import YawRatePIController, YawRateSMCController
 
@@ -21,6 +22,7 @@ _REGISTRY: dict[str, type[BuiltinController]] = {
     SideSlipPID.name: SideSlipPID,
     YawRatePIController.name: YawRatePIController, YawRateSMCController.name: YawRateSMCController,
     LQR.name: LQR,
+    MPC.name: MPC,
 }
 
 
