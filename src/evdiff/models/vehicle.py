@@ -36,7 +36,7 @@ from evdiff.models.layout import (
     V_AXDRIVE, V_BMAXF, V_BMAXR, V_BTAU, V_CDF, V_CDR, V_CF, V_CGF, V_CGR, V_CR, V_DF, V_DLOCK, V_DPRE,
     V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF, V_HUR, V_IX, V_IZ, V_JF, V_JR, V_KF, V_KR, V_LF, V_LR, V_M,
     V_MPMAX, V_MPRES, V_MREGEN, V_MS, V_MTAU, V_MTCAP, V_MUF, V_MUR, V_PRES, V_RW, V_SIDE_L, V_SIDE_R, V_TAUA,
-    STATE, VEHICLE, LOG,
+    STATE, VEHICLE, LOG, L_MEAS,
 )
 from evdiff.models.plant import Plant
 from evdiff.roads import UniformRoad
@@ -714,8 +714,9 @@ def _log_plan(layout: DriveLayout, road_varies: bool) -> tuple[tuple[str, ...], 
                   *(f"brake_torque_{w}_state_Nm" for w in ("fl", "fr", "rr", "rl"))}
     if not road_varies:
         fixed |= {f"road_friction_{w}" for w in ("fl", "fr", "rr", "rl")}
-    logged = tuple(r.name for r in LOG if r.signal and r.name not in absent and r.name not in fixed)
-    return logged, tuple(r.name for r in LOG if r.name in fixed)
+    plant_rows = LOG.rows[:L_MEAS]  # the time, state, input and output rows (the measured ones are the loop's)
+    logged = tuple(r.name for r in plant_rows if r.signal and r.name not in absent and r.name not in fixed)
+    return logged, tuple(r.name for r in plant_rows if r.name in fixed)
 
 
 def plant_for(vehicle, road=None, braking: bool = True) -> Plant:

@@ -281,7 +281,7 @@ def closed_loop(plant, driver, control, sense=None):
     """The compiled loop of ``plant``, ``driver`` and a compiled controller step
     ``control(cp, cs, vp, meas, cmd)`` (seeing the car through ``sense``, see
     :func:`stepper`): the stepper's two halves around the controller."""
-    begin, finish, _ = stepper(plant, driver, sense)
+    begin, finish, _ = stepper(plant, driver) if sense is None else stepper(plant, driver, sense)
 
     @njit
     def run(x, u, aux, dx, work, drv, meas, cmd, vp, tp, rp, dp, cp, cs, lim, cfg, log, status, sp, ss, ep, es):
@@ -347,7 +347,8 @@ class Stepper:
     """
 
     def __init__(self, plant, driver, ws: Workspace, vp, tp, rp, dp, lim, cfg, sensing: Sensing = NO_SENSING):
-        self._begin, _, self._advance = stepper(plant, driver, sensing.kernel)
+        self._begin, _, self._advance = (stepper(plant, driver) if sensing.kernel is None
+                                         else stepper(plant, driver, sensing.kernel))
         self.ws, self.vp, self.tp, self.rp, self.dp, self.lim, self.cfg = ws, vp, tp, rp, dp, lim, cfg
         self._z = (sensing.sp, sensing.ss, sensing.ep, sensing.es)
         self.k = 0
@@ -375,6 +376,9 @@ class Stepper:
 def run_compiled(plant, driver, control, ws: Workspace, vp, tp, rp, dp, cp, cs, lim, cfg,
                  sensing: Sensing = NO_SENSING) -> None:
     """The whole run in the compiled loop."""
-    closed_loop(plant, driver, control, sensing.kernel)(
+    # the cached loop without sensing is keyed on three arguments (as every caller asks for it)
+    run = closed_loop(plant, driver, control) if sensing.kernel is None else closed_loop(plant, driver, control,
+                                                                                         sensing.kernel)
+    run(
         ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, rp, dp, cp, cs, lim, cfg, ws.log,
         ws.status, sensing.sp, sensing.ss, sensing.ep, sensing.es)

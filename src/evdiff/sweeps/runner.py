@@ -71,7 +71,7 @@ def build_simulation(context: dict, run: dict):
     limits = StabilityLimits(**opts["limits"]) if opts.get("limits") else None
     return Simulation(vehicle, controller, scenario, sample_time_s=opts.get("sample_time_s"),
                       max_step_s=opts.get("max_step_s"), method=opts.get("method", "rk2"),
-                      limits=limits, log_every=1)
+                      limits=limits, log_every=1, sensors=opts.get("sensors"), estimator=opts.get("estimator"))
 
 
 def run_one(context: dict, run: dict) -> dict:

@@ -132,6 +132,10 @@ class SimulationOptions(_Model):
     max_step_s: float | None = Field(default=None, gt=0)
     method: Literal["rk2", "rk4"] = "rk2"
     limits: dict[str, float] | None = Field(default=None, description="StabilityLimits fields")
+    sensors: str | None = Field(default=None, description="the controllers' sensors: ideal, automotive or a file "
+                                                          "(default: they see the true states)")
+    estimator: str | None = Field(default=None, description="side-slip and speed estimator (kinematic, linear-kf, "
+                                                            "ekf, blend; default: the true side slip and speed)")
 
     @field_validator("limits")
     @classmethod
@@ -327,7 +331,10 @@ class ResolvedSpec:
             "scenario": self.scenario.model_dump(mode="json"),
             "simulation": spec.simulation.model_dump(mode="json"),
         }
-        hashed = {**self.context, "vehicle": {k: v for k, v in self.context["vehicle"].items() if k != "base_dir"}}
+        hashed = {**self.context, "vehicle": {k: v for k, v in self.context["vehicle"].items() if k != "base_dir"},
+                  # runs without sensing keep the ids they had before sensing existed (resume still skips them)
+                  "simulation": {k: v for k, v in self.context["simulation"].items()
+                                 if not (k in ("sensors", "estimator") and v is None)}}
         self.context_id = _stable_hash(hashed)
         self.context["id"] = self.context_id
 
@@ -338,6 +345,11 @@ class ResolvedSpec:
         for name in (c for c in self.spec.controllers if c in names()):
             settings |= set(make_controller(name).settings(self.vehicle))
         return settings - {"sample_time_s"}
+
+    def _own_sections(self) -> set[str]:
+        from evdiff.controllers.registry import controller_class, names
+
+        return {sec for c in self.spec.controllers if c in names() for sec in controller_class(c).SECTIONS}
 
     def _canonical(self, key: str, settings: set[str], fail, loc) -> str:
         if not key.startswith(PREFIXES):
@@ -362,7 +374,12 @@ class ResolvedSpec:
             return key  # settings of a user's controller class: passed on as written
         if rest in settings:
             return key
-        matches = sorted(s for s in settings if s.split(".", 1)[-1] == rest)
+        # a short name completes within the sections the spec's controllers read first (another
+        # controller's section may have a setting of the same name: yaw_rate_pi.kp, side_slip.kp)
+        own = self._own_sections()
+        matches = sorted(s for s in settings if s.split(".", 1)[-1] == rest and s.split(".", 1)[0] in own)
+        if not matches:
+            matches = sorted(s for s in settings if s.split(".", 1)[-1] == rest)
         if len(matches) == 1:
             return f"controller.{matches[0]}"
         if len(matches) > 1:
