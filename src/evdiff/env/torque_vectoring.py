@@ -37,7 +37,7 @@ from evdiff.parameters.vehicle import Vehicle
 from evdiff.scenarios.scenario import Scenario
 from evdiff.simulation.simulation import Simulation, StabilityLimits
 
-_rows = [r for r in MEASUREMENT if r.name != "t_s"]
+_rows = [r for r in MEASUREMENT if r.name not in ("t_s", "speed_over_ground_mps")]  # GNSS: only with sensors
 _at = [r.name for r in _rows].index("yaw_rate_radps") + 1
 OBSERVATION = Layout("observation", _rows[:_at] + [
     Row("yaw_rate_target_radps", "rad/s", "neutral-steer yaw rate r* = vx delta / l (E36)")] + _rows[_at:])
@@ -47,10 +47,10 @@ OBS_NAMES = OBSERVATION.names
 _BOUND = {"vx_mps": 100.0, "vy_mps": 50.0, "side_slip_rad": np.pi, "yaw_rate_radps": 20.0,
           "yaw_rate_target_radps": 20.0, "steer_rad": 1.0, "vx_target_mps": 100.0, "brake_demand": 1.0,
           **{f"wheel_speed_{w}_radps": 1000.0 for w in WHEELS},
-          "ax_mps2": 200.0, "ay_mps2": 200.0, "roll_rad": 1.0, "roll_rate_radps": 50.0, "speed_over_ground_mps": 100.0}
+          "ax_mps2": 200.0, "ay_mps2": 200.0, "roll_rad": 1.0, "roll_rate_radps": 50.0}
 OBS_HIGH = np.array([_BOUND[n] for n in OBS_NAMES], dtype=np.float32)
 OBS_LOW = -OBS_HIGH
-OBS_LOW[OBSERVATION["vx_mps"]] = OBS_LOW[OBSERVATION["brake_demand"]] = OBS_LOW[OBSERVATION["speed_over_ground_mps"]] = 0.0
+OBS_LOW[OBSERVATION["vx_mps"]] = OBS_LOW[OBSERVATION["brake_demand"]] = 0.0
 BETA_SCALE = 0.01  # rad
 YAW_SCALE = 0.1  # rad/s
 _FROM_MEAS = np.array([MEASUREMENT[n] if n in MEASUREMENT else -1 for n in OBS_NAMES])

@@ -157,7 +157,8 @@ MEASUREMENT = Layout("measurement", [
     Row("ay_mps2", "m/s^2", "lateral acceleration at the sample instant"),
     Row("roll_rad", "rad", "roll angle"),
     Row("roll_rate_radps", "rad/s", "roll rate"),
-    Row("speed_over_ground_mps", "m/s", "speed of the mass centre over the ground (what a GNSS receiver measures)"),
+    Row("speed_over_ground_mps", "m/s", "speed of the mass centre over the ground (what a GNSS receiver measures; "
+                                        "formed only in a run with sensors, else 0)"),
 ])
 M_T, M_VX, M_VY = MEASUREMENT["t_s"], MEASUREMENT["vx_mps"], MEASUREMENT["vy_mps"]
 M_BETA, M_R, M_DELTA = MEASUREMENT["side_slip_rad"], MEASUREMENT["yaw_rate_radps"], MEASUREMENT["steer_rad"]

@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
 from typing import NamedTuple
 
 import numpy as np
 
 from evdiff._jit import njit
 from evdiff.errors import EvdiffInputError
+from evdiff.models.layout import M_SOG, M_VX, M_VY
 from evdiff.simulation.loop import NO_SENSING, Sensing
 
 
@@ -68,7 +70,9 @@ def _no_estimate(ep, es, meas):
 def _kernel(sense, estimate):
     @njit
     def sensing(sp, ss, ep, es, meas):
-        """The sensors, then the estimator, on the measurement of one sample."""
+        """The sensors, then the estimator, on the measurement of one sample (the speed over
+        ground, which only a GNSS receiver reads, is formed here, not in every run)."""
+        meas[M_SOG] = math.sqrt(meas[M_VX] * meas[M_VX] + meas[M_VY] * meas[M_VY])
         sense(sp, ss, meas)
         estimate(ep, es, meas)
 
