@@ -29,8 +29,11 @@ HERE = Path(__file__).resolve().parent
 SCENARIO = sine(0.1, speed_mps=15.0, onset_s=0.0, duration_s=15.0, frequency_Hz=1.0 / 6.0)
 CASES = [("side-slip-pid", None, None), ("equal-torque", None, None), ("yaw-rate-pi", None, None),
          ("yaw-rate-smc", None, None), ("lqr", None, None),
-         ("side-slip-pid", "ideal", None), ("side-slip-pid", "automotive", None)] + [
-    ("side-slip-pid", "automotive", e) for e in ("kinematic", "linear-kf", "ekf", "blend")]
+         ("equal-torque", "ideal", None), ("equal-torque", "automotive", None)] + [
+    ("equal-torque", "automotive", e) for e in ("kinematic", "linear-kf", "ekf", "blend")] + [
+    ("side-slip-pid", "automotive", "ekf")]
+# the sensing cases run with equal torque, which holds the car whatever it is told, so each
+# times a whole 15 s run (the paper's PID on some estimators loses the car in this sine)
 
 
 def main() -> None:
@@ -40,8 +43,10 @@ def main() -> None:
     args = ap.parse_args()
     car = load_vehicle("fsae-ev")
     sims = [Simulation(car, c, SCENARIO, sensors=s, estimator=e) for c, s, e in CASES]
+    ends = []
     for sim in sims:
-        sim.solve()  # compile, and the first run's allocations
+        sol = sim.solve()  # compile, and the first run's allocations
+        ends.append(f"{sol.t[-1]:.1f} s" + ("" if sol.stable else f", {sol.cause}"))
     best = [float("inf")] * len(sims)
     t_start = time.perf_counter()
     for _ in range(args.repeats):
@@ -57,10 +62,11 @@ def main() -> None:
              f"({time.perf_counter() - t_start:.0f} s of timing)",
              "- the 15 s sine steer 0.1 sin(pi t/3) rad at 15 m/s on fsae-ev, 1 kHz, compiled loop; best of the "
              "repeats, timed round robin", "",
-             "| controller | sensors | estimator | best (ms) | / the paper's run | target <= 3x |",
-             "|---|---|---|---|---|---|"]
-    for (c, s, e), b in zip(CASES, best):
-        lines.append(f"| {c} | {s or 'true states'} | {e or '-'} | {1e3 * b:.1f} | {b / base:.2f} | "
+             "A run that loses the car ends early: its time covers what it simulated (column 'simulated').", "",
+             "| controller | sensors | estimator | simulated | best (ms) | / the paper's run | target <= 3x |",
+             "|---|---|---|---|---|---|---|"]
+    for (c, s, e), b, end in zip(CASES, best, ends):
+        lines.append(f"| {c} | {s or 'true states'} | {e or '-'} | {end} | {1e3 * b:.1f} | {b / base:.2f} | "
                      f"{'PASS' if b / base <= 3.0 else 'FAIL'} |")
     text = "\n".join(lines) + "\n"
     print(text)
