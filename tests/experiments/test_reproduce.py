@@ -176,3 +176,20 @@ def test_bad_vehicle(tmp_path):
     res = runner.invoke(app, ["reproduce", "--vehicle", str(tmp_path / "none.yaml"), "--out", str(tmp_path / "x")])
     assert res.exit_code == 2
     assert res.stderr.startswith("error: ") and "none.yaml" in res.stderr
+
+
+def test_the_paper_controller_on_estimated_side_slip(results, report):
+    """Section 7 runs the paper's four tests with the side-slip PID on automotive sensors and
+    the EKF: each row agrees with an independent run, and the true-state column is the
+    Table 2 run's own number."""
+    from evdiff.simulation import Simulation
+
+    est = pd.read_csv(results[0] / "estimated_side_slip.csv")
+    assert list(est["scenario"]) == ["step-0.1", "step-0.12", "sine-0.1", "sine-0.13"]
+    sol = Simulation("fsae-ev", "side-slip-pid", "step-0.1", sensors="automotive", estimator="ekf").solve()
+    assert est["e_beta"][0] == pytest.approx(sol.metrics()["e_beta"], rel=1e-12)
+    assert est["beta_estimate_rms_error_rad"][0] > 0.0
+    section = report[report.index("## 7. The paper's controller on estimated side slip"):]
+    table = pd.read_csv(results[0] / "table2.csv")
+    pid = table[(table["scenario"] == "step-0.1") & (table["controller"] == "side-slip-pid")].iloc[0]
+    assert f"| step-0.1 | {pid['e_beta']:.5f} | {est['e_beta'][0]:.5f} |" in section

@@ -447,7 +447,34 @@ def _lost_paragraph(lost, sens, fz_rear, demand) -> list[str]:
 
 
 # ---------------------------------------------------------------------------- report
-def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivity, figures, wall_time_s) -> Path:
+def estimated_section(runs, estimated) -> list[str]:
+    """Section 7: the paper's controller on estimated side slip, beside its runs on the truth."""
+    from evdiff.experiments.runs import ESTIMATED
+
+    controller, sensors, estimator = ESTIMATED
+    lines = ["## 7. The paper's controller on estimated side slip", "",
+             f"The paper's controller sees the true side slip. No production sensor measures it. Here `{controller}` "
+             f"runs on `{sensors}` sensors (an automotive inertial cluster and wheel-speed sensors with their "
+             f"noise, bias, rate and delay; docs/sensing.md), with the side slip and speed from the `{estimator}` "
+             "estimator, in the paper's four tests (numbers in `estimated_side_slip.csv`).", "",
+             "| test | e_beta, true states | e_beta, estimated | e_r, true states | e_r, estimated | "
+             "RMS / peak error of the estimate (rad) | stable |",
+             "|---|---|---|---|---|---|---|"]
+    for row in estimated:
+        true = runs[(row["scenario"], controller)].row
+        stable = "yes" if row["stable"] else f"no: {row['cause']} at {row['t_loss']:.2f} s"
+        lines.append(f"| {row['scenario']} | {true['e_beta']:.5f} | {row['e_beta']:.5f} | {true['e_r']:.4f} | "
+                     f"{row['e_r']:.4f} | {row['beta_estimate_rms_error_rad']:.4f} / "
+                     f"{row['beta_estimate_peak_error_rad']:.4f} | {stable} |")
+    held = sum(1 for r in estimated if r["stable"])
+    worst = max(r["e_beta"] / max(runs[(r["scenario"], controller)].row["e_beta"], 1e-12) for r in estimated)
+    lines += ["", f"It holds the car in {held} of {len(estimated)} tests, with an e_beta of up to {worst:.1f} times "
+              "its e_beta on true states.", ""]
+    return lines
+
+
+def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivity, figures, wall_time_s,
+                 estimated=None) -> Path:
     """Write REPORT.md (see the module docstring)."""
     from evdiff import __version__
 
@@ -509,6 +536,8 @@ def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivit
     for f in figures:
         lines.append(f"| `figures/{f.file}` | {_cell(f.caption)} |")
     lines.append("")
+    if estimated:
+        lines += estimated_section(runs, estimated)
     path.write_text("\n".join(lines) + "\n")
     return path
 

@@ -28,7 +28,9 @@ from evdiff.experiments import figures as F
 from evdiff.experiments import report as R
 from evdiff.experiments import sensitivity as S
 from evdiff.experiments.paper import CONTROLLERS, SCENARIOS
-from evdiff.experiments.runs import Progress, records, run_matrix, runs_frame, table2_frame, table2_markdown
+from evdiff.experiments.runs import (
+    Progress, estimated_runs, records, run_matrix, runs_frame, table2_frame, table2_markdown,
+)
 
 
 # ---------------------------------------------------------------------------- the study
@@ -63,7 +65,7 @@ def resolve_vehicle(vehicle) -> tuple[object, Path | None]:
 
 def count_steps(sensitivity: bool) -> int:
     """Units of work :func:`reproduce` reports through ``progress`` (for a progress bar)."""
-    n = len(SCENARIOS) * len(CONTROLLERS) + F.figure_count() + 1
+    n = len(SCENARIOS) * len(CONTROLLERS) + len(SCENARIOS) + F.figure_count() + 1  # + the estimated runs
     if sensitivity:
         n += S.point_count() * len(SCENARIOS) * len(CONTROLLERS)
     return n
@@ -108,11 +110,17 @@ def reproduce(out="results", vehicle="fsae-ev", *, sensitivity: bool = True,
         sens.runs_frame().to_csv(out / "sensitivity_runs.csv", index=False)
         files += ["sensitivity.csv", "sensitivity_runs.csv"]
 
+    estimated = estimated_runs(car, progress)
+    import pandas as pd
+
+    pd.DataFrame(estimated).to_csv(out / "estimated_side_slip.csv", index=False)
+    files.append("estimated_side_slip.csv")
+
     figs = F.make_figures(runs, out / "figures", progress=progress)
     files += [f"figures/{f.file}" for f in figs]
     wall = time.perf_counter() - t_start
     R.write_report(out / "REPORT.md", vehicle=car, vehicle_path=car_path, runs=runs, table=table,
-                   claims=claim_results, sensitivity=sens, figures=figs, wall_time_s=wall)
+                   claims=claim_results, sensitivity=sens, figures=figs, wall_time_s=wall, estimated=estimated)
     files.append("REPORT.md")
     if progress is not None:
         progress("REPORT.md")

@@ -167,6 +167,30 @@ def run_matrix(vehicle, progress: Progress | None = None, label: str = "") -> di
     return runs
 
 
+ESTIMATED = ("side-slip-pid", "automotive", "ekf")
+"""The paper's controller on what a car measures: automotive sensors, side slip from the EKF."""
+
+
+def estimated_runs(vehicle, progress: Progress | None = None) -> list[dict]:
+    """The paper's four tests with :data:`ESTIMATED`: one row each (test, stable, cause,
+    e_beta, e_r and the side-slip estimate's RMS and peak error)."""
+    from evdiff.scenarios import load_scenario
+    from evdiff.simulation import Simulation
+
+    controller, sensors, estimator = ESTIMATED
+    rows = []
+    for sc in SCENARIOS:
+        sol = Simulation(vehicle, controller, load_scenario(sc), sensors=sensors, estimator=estimator).solve()
+        m = sol.metrics()
+        rows.append({"scenario": sc, "stable": sol.stable, "cause": sol.cause, "t_loss": m["t_loss"],
+                     "e_beta": m["e_beta"], "e_r": m["e_r"],
+                     "beta_estimate_rms_error_rad": m["side_slip_estimate_rms_error_rad"],
+                     "beta_estimate_peak_error_rad": m["side_slip_estimate_peak_error_rad"]})
+        if progress is not None:
+            progress(f"{sc} / {controller} on {sensors} sensors + {estimator}")
+    return rows
+
+
 def runs_frame(runs: dict):
     """All rows of ``runs`` as a DataFrame (one row per run)."""
     import pandas as pd
