@@ -113,3 +113,29 @@ def test_the_command_line_takes_sensors_and_an_estimator():
     assert json.loads(res.output)["metrics"]["side_slip_estimate_rms_error_rad"] > 0.0
     res = CliRunner().invoke(app, ["run", "--estimator", "nope"])
     assert res.exit_code == 2 and "nope" in res.output
+
+
+def test_the_inverters_report_the_applied_torque_through_their_sensor():
+    """The measurement carries each motor's applied torque (its torque state, E20): the
+    truth with ideal sensors; with the automotive inverters' 1 N m noise and 1 ms delay, the
+    reported torque follows the true one within a few N m."""
+    seen = {"ideal": [], "automotive": []}
+
+    class Recorder:
+        def __init__(self, key):
+            self.key = key
+
+        def reset(self, *, vehicle, sample_time_s, trim_torque_Nm):
+            self.k = 0
+
+        def step(self, meas):
+            seen[self.key].append(meas.torque_rr_Nm)
+            self.k += 1
+            t = 50.0 + 20.0 * np.sin(0.01 * self.k)  # a torque that changes, so a delay shows
+            return {"torque_rr_Nm": t, "torque_rl_Nm": t}
+
+    sols = {k: Simulation("fsae-ev", Recorder(k), SHORT, sensors=k).solve() for k in seen}
+    true = sols["ideal"]["torque_rr_Nm"][:len(seen["ideal"])]
+    np.testing.assert_array_equal(np.array(seen["ideal"][1:]), true[:-1][:len(seen["ideal"]) - 1])
+    err = np.array(seen["automotive"][2:]) - np.array(seen["ideal"][1:-1])
+    assert 0.3 < np.std(err) < 3.0

@@ -31,7 +31,7 @@ from gymnasium import spaces
 
 from evdiff.layout import WHEELS, Layout, Row
 from evdiff.models.layout import (
-    AUX, CAUSE_NAMES, COMMAND, M_DELTA, M_VX, MEASUREMENT, NORMAL_ENDS, S_R, S_VX, S_VY, ST_CAUSE,
+    AUX, CAUSE_NAMES, COMMAND, M_DELTA, M_VX, MEASUREMENT, MOTORS, NORMAL_ENDS, S_R, S_VX, S_VY, ST_CAUSE,
 )
 from evdiff.parameters.vehicle import Vehicle
 from evdiff.scenarios.scenario import Scenario
@@ -47,7 +47,8 @@ OBS_NAMES = OBSERVATION.names
 _BOUND = {"vx_mps": 100.0, "vy_mps": 50.0, "side_slip_rad": np.pi, "yaw_rate_radps": 20.0,
           "yaw_rate_target_radps": 20.0, "steer_rad": 1.0, "vx_target_mps": 100.0, "brake_demand": 1.0,
           **{f"wheel_speed_{w}_radps": 1000.0 for w in WHEELS},
-          "ax_mps2": 200.0, "ay_mps2": 200.0, "roll_rad": 1.0, "roll_rate_radps": 50.0}
+          "ax_mps2": 200.0, "ay_mps2": 200.0, "roll_rad": 1.0, "roll_rate_radps": 50.0,
+          **{f"torque_{m}_Nm": 5000.0 for m in MOTORS}}
 OBS_HIGH = np.array([_BOUND[n] for n in OBS_NAMES], dtype=np.float32)
 OBS_LOW = -OBS_HIGH
 OBS_LOW[OBSERVATION["vx_mps"]] = OBS_LOW[OBSERVATION["brake_demand"]] = 0.0

@@ -159,6 +159,8 @@ MEASUREMENT = Layout("measurement", [
     Row("roll_rate_radps", "rad/s", "roll rate"),
     Row("speed_over_ground_mps", "m/s", "speed of the mass centre over the ground (what a GNSS receiver measures; "
                                         "formed only in a run with sensors, else 0)"),
+    *(Row(f"torque_{m}_Nm", "N m", f"torque motor {m} applies (its torque state, E20; 0 for a slot the car has not)")
+      for m in MOTORS),
 ])
 M_T, M_VX, M_VY = MEASUREMENT["t_s"], MEASUREMENT["vx_mps"], MEASUREMENT["vy_mps"]
 M_BETA, M_R, M_DELTA = MEASUREMENT["side_slip_rad"], MEASUREMENT["yaw_rate_radps"], MEASUREMENT["steer_rad"]
@@ -168,6 +170,7 @@ M_W3, M_W4 = M_W1 + 2, M_W1 + 3
 M_AX, M_AY = MEASUREMENT["ax_mps2"], MEASUREMENT["ay_mps2"]
 M_PHI, M_P = MEASUREMENT["roll_rad"], MEASUREMENT["roll_rate_radps"]
 M_SOG = MEASUREMENT["speed_over_ground_mps"]
+M_TQ = MEASUREMENT[f"torque_{MOTORS[0]}_Nm"]
 N_MEAS = MEASUREMENT.size
 
 # --- vehicle parameters, packed from a vehicle file -----------------------------------------------

@@ -31,7 +31,7 @@ from evdiff.models.layout import (
     CAUSE_LOCK, CAUSE_NONFINITE, CAUSE_SIDE_SLIP, CAUSE_SPEED, CAUSE_SPIN, CAUSE_STOPPED, D_BRAKE, D_STEER,
     D_VX_TARGET, DIFF_LOCKED, DIFF_LSD, DIFF_NONE, DIFF_OPEN, LIM_KAPPA_FLARE, LIM_KAPPA_LOCK, LIM_TAN_BETA,
     LIM_VX_FRAC, LIM_YAW, M_AX, M_AY, M_BETA, M_BRAKE, M_DELTA, M_P, M_PHI, M_R, M_T, M_VX, M_VX_TARGET, M_VY,
-    M_W1, MOT_FRONT, MOTORS, N_MOTORS, N_STATE, S_AX, S_AY, S_LOCK, S_P, S_PHI, S_PSI, S_R, S_TB, S_TM, S_VX,
+    M_TQ, M_W1, MOT_FRONT, MOTORS, N_MOTORS, N_STATE, S_AX, S_AY, S_LOCK, S_P, S_PHI, S_PSI, S_R, S_TB, S_TM, S_VX,
     S_VY, S_W1, S_X, S_Y, STABLE, U_BRAKE, U_C1, U_C2, U_D1, U_D2, U_DELTA, U_S1, U_S2, U_TCMD, V_ACK, V_ARR,
     V_AXDRIVE, V_BMAXF, V_BMAXR, V_BTAU, V_CDF, V_CDR, V_CF, V_CGF, V_CGR, V_CR, V_DF, V_DLOCK, V_DPRE,
     V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF, V_HUR, V_IX, V_IZ, V_JF, V_JR, V_KF, V_KR, V_LF, V_LR, V_M,
@@ -511,6 +511,8 @@ def measure(x, u, aux, drv, t, meas):
     meas[M_AY] = aux[A_AY]
     meas[M_PHI] = x[S_PHI]
     meas[M_P] = x[S_P]
+    for m in range(N_MOTORS):
+        meas[M_TQ + m] = x[S_TM + m]  # what each motor applies (E20): an inverter reports it
 
 
 @njit

@@ -27,7 +27,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from evdiff._jit import njit
 from evdiff.layout import Layout, Row, Table
-from evdiff.models.layout import M_AX, M_AY, M_DELTA, M_R, M_SOG, M_W1, N_MEAS
+from evdiff.models.layout import M_AX, M_AY, M_DELTA, M_R, M_SOG, M_TQ, M_W1, MOTORS, N_MEAS
 
 PRESETS = Path(__file__).parent / "presets"
 MAX_DELAY_SAMPLES = 100
@@ -60,15 +60,18 @@ class Sensors(BaseModel):
                                        description="each of the four wheel-speed sensors, rad/s")
     steer: SensorChannel = Field(default_factory=SensorChannel, description="road-wheel steer angle, rad")
     speed_over_ground: SensorChannel | None = Field(default=None, description="GNSS speed, m/s; None: no GNSS")
+    motor_torque: SensorChannel = Field(default_factory=SensorChannel,
+                                        description="each motor's torque as its inverter reports it, N m")
     seed: int = Field(default=0, ge=0, le=2**53, description="seed of the noise generator (exact in float64)")
 
 
-CHANNELS = ("yaw_rate", "ax", "ay", "wheel_speed", "steer", "speed_over_ground")
+CHANNELS = ("yaw_rate", "ax", "ay", "wheel_speed", "steer", "speed_over_ground", "motor_torque")
 # the sensed signals, each a row of the measurement vector; the four wheels share a channel
 SIGNALS = (("yaw_rate", "yaw_rate", M_R), ("ax", "ax", M_AX), ("ay", "ay", M_AY),
            ("wheel_speed_fl", "wheel_speed", M_W1), ("wheel_speed_fr", "wheel_speed", M_W1 + 1),
            ("wheel_speed_rr", "wheel_speed", M_W1 + 2), ("wheel_speed_rl", "wheel_speed", M_W1 + 3),
-           ("steer", "steer", M_DELTA), ("speed_over_ground", "speed_over_ground", M_SOG))
+           ("steer", "steer", M_DELTA), ("speed_over_ground", "speed_over_ground", M_SOG),
+           *((f"motor_torque_{m}", "motor_torque", M_TQ + i) for i, m in enumerate(MOTORS)))
 N_SIG = len(SIGNALS)
 
 # --- the packed parameters: a header, then one block per signal ---------------------------------------

@@ -42,4 +42,10 @@ speed_over_ground:         # a single-antenna GNSS receiver's Doppler speed
   bias: 0.0                # Doppler speed has no offset
   delay_s: 0.100           # fix latency of the receiver and its bus: ~one navigation period
   quantum: 0.01            # 1 cm/s per bit in the receiver's velocity message
+motor_torque:              # each inverter's torque estimate (from its phase currents), on the powertrain bus
+  rate_Hz: 1000            # the inverter's control-rate frame: as fast as the controller samples
+  noise_std: 1.0           # ~0.2 % of the 500 N m cap: current-sensor noise through the torque model
+  bias: 0.0                # an offset of the torque estimate is calibrated out at standstill
+  delay_s: 0.001           # one frame on the bus
+  quantum: 0.1             # 0.1 N m per bit in the torque message
 seed: 1                    # any fixed seed: runs repeat bit for bit

@@ -8,4 +8,5 @@ ay: {}
 wheel_speed: {}
 steer: {}
 speed_over_ground: {}   # an ideal GNSS speed too, so an estimator may be tried with perfect vx
+motor_torque: {}
 seed: 0
