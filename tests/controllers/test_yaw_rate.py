@@ -75,7 +75,7 @@ def test_a_mirrored_step_gives_the_mirrored_torques(fsae, name):
 @pytest.mark.parametrize("name", BOTH)
 def test_the_axle_motor_car_is_refused_with_the_reason(name):
     """fsae-ev-lsd has one motor and a differential: no torque difference to command."""
-    with pytest.raises(EvdiffInputError, match=f"{name} makes its yaw moment.*fsae-ev-lsd.*equal-torque"):
+    with pytest.raises(EvdiffInputError, match=f"{name} makes a yaw moment.*fsae-ev-lsd.*equal-torque"):
         Simulation("fsae-ev-lsd", name, "step-0.1")
 
 

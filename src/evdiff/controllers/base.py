@@ -34,6 +34,7 @@ import typing
 import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError
 
+from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import COMMAND, MEASUREMENT
 
@@ -215,3 +216,17 @@ def _encode(name: str, value, sections: dict) -> float:
             raise ValueError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
         return float(choices.index(value))
     return float(value)
+
+
+class TorqueVectoring(BuiltinController):
+    """Base of a controller that makes a yaw moment by a torque difference between the
+    wheels of an axle: it refuses a car without a motor per wheel on at least one axle."""
+
+    def check_vehicle(self, vehicle) -> None:
+        pt = vehicle.powertrain
+        if not any(getattr(pt.motors, left) is not None for left in ("fl", "rl")):
+            raise EvdiffInputError(
+                f"{self.name} makes a yaw moment by a torque difference between the wheels of an axle, which "
+                f"needs a motor per wheel on at least one axle; {vehicle.name} has {', '.join(pt.motor_names)} "
+                f"(an axle motor through a differential: use equal-torque, the differential is this car's own "
+                f"controller)")

@@ -32,7 +32,7 @@ from pydantic import Field
 from evdiff._jit import njit
 from evdiff._tables import interp_clamped
 from evdiff.controllers import slip_limit, speed
-from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, BuiltinController, Section
+from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring
 from evdiff.controllers.split import split
 from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout, Row, Table
@@ -161,7 +161,7 @@ def step(cp, cs, vp, meas, cmd):
     cs[K_FIRST] = 0.0
 
 
-class LQR(BuiltinController):
+class LQR(TorqueVectoring):
     """LQ servo on the linear model's states with integral action on beta, scheduled on speed."""
 
     name = "lqr"
@@ -169,13 +169,6 @@ class LQR(BuiltinController):
     SECTIONS = {SECTION: LQRSettings, speed.SECTION: speed.SpeedUnit, slip_limit.SECTION: slip_limit.SlipLimit}
     kernel = staticmethod(step)
 
-    def check_vehicle(self, vehicle) -> None:
-        pt = vehicle.powertrain
-        if not any(getattr(pt.motors, left) is not None for left in ("fl", "rl")):
-            raise EvdiffInputError(
-                f"lqr makes a yaw moment by a torque difference between the wheels of an axle, which needs a "
-                f"motor per wheel on at least one axle; {vehicle.name} has {', '.join(pt.motor_names)} (an axle "
-                f"motor through a differential: use equal-torque, the differential is this car's own controller)")
 
     def table(self, vehicle):
         s = self.settings(vehicle)

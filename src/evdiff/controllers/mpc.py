@@ -33,7 +33,7 @@ from pydantic import Field
 
 from evdiff._jit import njit
 from evdiff.controllers import slip_limit, speed
-from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, BuiltinController, Section, command_dict
+from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring, command_dict
 from evdiff.controllers.split import split
 from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout
@@ -263,7 +263,7 @@ class QP:
         return v * self.scale, res.info.status, int(res.info.iter)
 
 
-class MPC(BuiltinController):
+class MPC(TorqueVectoring):
     """Linear MPC of the side slip by the torque difference, solved by OSQP (module docstring)."""
 
     name = "mpc"
@@ -276,12 +276,7 @@ class MPC(BuiltinController):
         self.log: list[dict] = []  # one row per MPC sample: t, speed band, bounds, dT, status
 
     def check_vehicle(self, vehicle) -> None:
-        pt = vehicle.powertrain
-        if not any(getattr(pt.motors, left) is not None for left in ("fl", "rl")):
-            raise EvdiffInputError(
-                f"mpc makes a yaw moment by a torque difference between the wheels of an axle, which needs a "
-                f"motor per wheel on at least one axle; {vehicle.name} has {', '.join(pt.motor_names)} (an axle "
-                f"motor through a differential: use equal-torque, the differential is this car's own controller)")
+        super().check_vehicle(vehicle)
         self._mpc_settings(vehicle, vehicle.controllers.sample_time_s)
 
     def _mpc_settings(self, vehicle, ts: float) -> dict:

@@ -15,9 +15,8 @@ from pydantic import Field
 from evdiff._jit import njit
 from evdiff._tables import interp_clamped
 from evdiff.controllers import slip_limit, speed
-from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, BuiltinController, Section
+from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring
 from evdiff.controllers.split import split
-from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_BETA, M_DELTA, M_VX
 
@@ -113,7 +112,7 @@ def step(cp, cs, vp, meas, cmd):
     cs[K_FIRST] = 0.0
 
 
-class SideSlipPID(BuiltinController):
+class SideSlipPID(TorqueVectoring):
     """The paper's controller: PID on the side-slip error, gain scheduled on speed."""
 
     name = "side-slip-pid"
@@ -121,14 +120,6 @@ class SideSlipPID(BuiltinController):
     SECTIONS = {SECTION: SideSlipGains, speed.SECTION: speed.SpeedUnit, slip_limit.SECTION: slip_limit.SlipLimit}
     kernel = staticmethod(step)
 
-    def check_vehicle(self, vehicle) -> None:
-        pt = vehicle.powertrain
-        if not any(getattr(pt.motors, left) is not None for left in ("fl", "rl")):
-            raise EvdiffInputError(
-                f"side-slip-pid makes a yaw moment by a torque difference between the wheels of an axle, which "
-                f"needs a motor per wheel on at least one axle; {vehicle.name} has "
-                f"{', '.join(pt.motor_names)} (an axle motor through a differential: use equal-torque, "
-                f"the differential is this car's own controller)")
 
     def table(self, vehicle):
         speeds, gain, ff = _gain_schedule(vehicle)

@@ -27,9 +27,8 @@ from pydantic import Field
 from evdiff._jit import njit
 from evdiff._tables import interp_clamped
 from evdiff.controllers import slip_limit, speed
-from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, BuiltinController, Section
+from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring
 from evdiff.controllers.split import split
-from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_BETA, M_DELTA, M_P, M_PHI, M_R, M_VX, VEHICLE
 from evdiff.models.vehicle import G
@@ -251,19 +250,11 @@ def step_smc(cp, cs, vp, meas, cmd):
 
 
 # ---------------------------------------------------------------------------- classes
-class _YawRateBase(BuiltinController):
+class _YawRateBase(TorqueVectoring):
     """What the two share: the refusal, the schedule, the derived grip, the trimmed start."""
 
     _P_SPEED = 0
 
-    def check_vehicle(self, vehicle) -> None:
-        pt = vehicle.powertrain
-        if not any(getattr(pt.motors, left) is not None for left in ("fl", "rl")):
-            raise EvdiffInputError(
-                f"{self.name} makes its yaw moment by a torque difference between the wheels of an axle, which "
-                f"needs a motor per wheel on at least one axle; {vehicle.name} has "
-                f"{', '.join(pt.motor_names)} (an axle motor through a differential: use equal-torque, "
-                f"the differential is this car's own controller)")
 
     def settings(self, vehicle) -> dict:
         s = super().settings(vehicle)
