@@ -141,3 +141,18 @@ def test_unreadable_part_file_is_set_aside_and_its_runs_rerun(tiny_spec, tmp_pat
     assert sw.summary.computed == 2 and sw.summary.skipped == 2
     assert sw.summary.quarantined == [str(out / f"_corrupt-{first.name}")]
     assert len(df) == 4 and df["run_id"].is_unique and len(load_results(out)) == 4
+
+
+def test_a_sweep_runs_its_controllers_on_the_spec_sensors_and_estimator(tiny_spec, tmp_path):
+    """simulation: {sensors, estimator} in a spec: every run sees the car through them, as
+    the same run made one by one does, and reports the estimation error."""
+    spec = tiny_spec(simulation={"sensors": "automotive", "estimator": "ekf"}, grid={"scenario.amplitude_rad": [0.05]})
+    df = Sweep(spec).run(tmp_path / "s", executor="serial", progress=False)
+    assert len(df) == 2 and (df["side_slip_estimate_rms_error_rad"] > 0).all()
+    row = df[df["controller"] == "side-slip-pid"].iloc[0]
+    sc = Scenario(**{**spec["scenario"], "amplitude_rad": 0.05})
+    direct = compute_metrics(simulate(load_vehicle("fsae-ev"), "side-slip-pid", sc, sensors="automotive",
+                                      estimator="ekf"))
+    assert row["e_beta"] == direct["e_beta"]
+    # a run on other sensing is another run: its id differs, so a resumed sweep does not skip it
+    assert Sweep(tiny_spec()).runs[0]["run_id"] != Sweep(spec).runs[0]["run_id"]
