@@ -13,7 +13,7 @@ import typer
 from evdiff.cli import app
 from evdiff.cli._common import _clean, input_errors, print_json
 from evdiff.cli.run import _parse_assignments, build_controller
-from evdiff.maneuvers.league import check_output_folder
+from evdiff._outdir import check_output_folder
 
 # the command-line flags every manoeuvre may take, and the option each one sets (a
 # manoeuvre that has no such option refuses the flag by name)

@@ -12,11 +12,11 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
 import sys
 from pathlib import Path
 
 from evdiff._json import jsonable
+from evdiff._outdir import check_output_folder
 from evdiff.errors import ManeuverError
 from evdiff.maneuvers.registry import maneuver, names, options
 
@@ -46,26 +46,6 @@ def parse_sensing(text: str):
         return None
     sensors, _, est = text.partition("+")
     return (sensors, est or None)
-
-
-def check_output_folder(out: Path) -> None:
-    """Refuse an output folder that cannot be used, before anything runs (it is created
-    only when there is something to write): an existing file, a path below a file, a
-    parent that is not writable."""
-    out = Path(out)
-    if out.exists():
-        if not out.is_dir():
-            raise ManeuverError(f"--out {out}: exists and is not a folder")
-        if not os.access(out, os.W_OK):
-            raise ManeuverError(f"--out {out}: the folder is not writable")
-        return
-    parent = out.parent
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir():
-        raise ManeuverError(f"--out {out}: {parent} is a file, not a folder")
-    if not os.access(parent, os.W_OK):
-        raise ManeuverError(f"--out {out}: cannot create it in {parent} (not writable)")
 
 
 def _cell(row: dict) -> str:
