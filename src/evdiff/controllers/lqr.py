@@ -31,9 +31,8 @@ from pydantic import Field
 
 from evdiff._jit import njit
 from evdiff._tables import interp_clamped
-from evdiff.controllers import slip_limit, speed
+from evdiff.controllers import slip_limit, speed, yaw_moment
 from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring
-from evdiff.controllers.split import split
 from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_BETA, M_DELTA, M_P, M_PHI, M_R, M_VX
@@ -143,25 +142,14 @@ def step(cp, cs, vp, meas, cmd):
     ff = 0.0
     if cp[P_OWN + FF] != 0.0:
         ff = interp_clamped(cp, P_TABLE, n, vx, C_FF) * delta
-    fade = min(max((vx - cp[P_OWN + VH]) / cp[P_OWN + VW], 0.0), 1.0)
-    dt_max = cp[P_OWN + DTMAX]
+    fade = yaw_moment.handover(vx, cp[P_OWN + VH], cp[P_OWN + VW])
     dt_cmd = fade * (ff - kb * beta - kr * r_err - kphi * phi_err - kp * meas[M_P] - ki * xi_new)
-    dt_cmd = min(max(dt_cmd, -dt_max), dt_max)
-    t_base = speed.base_torque(cp, P_SPEED, cs, S_SPEED, first, ts, vp, meas)
-    achieved = split(vp, meas, t_base, dt_cmd, cp[P_OWN + FRONT], cmd)
-    # anti-windup: the motors cannot give the asked difference and integrating would ask
-    # for more of it: hold the integral
-    push = -ki * beta  # direction in which integration moves dT
-    if abs(achieved) < abs(dt_cmd) - 1e-9 and push * dt_cmd > 0.0:
-        xi_new = cs[K_XI]
-    if fade == 0.0:
-        xi_new = 0.0  # open differential: forget the integral, hand back in from zero
-    cs[K_XI] = xi_new
-    slip_limit.apply(cp, P_SLIP, vp, meas, cmd)
-    cs[K_FIRST] = 0.0
+    dt_cmd, achieved = yaw_moment.command(cp, cs, vp, meas, cmd, P_SPEED, S_SPEED, P_SLIP, first, dt_cmd,
+                                          cp[P_OWN + DTMAX], cp[P_OWN + FRONT])
+    cs[K_XI] = yaw_moment.kept_integral(xi_new, cs[K_XI], -ki * beta, dt_cmd, achieved, fade)
 
 
-class LQR(TorqueVectoring):
+class LQR(yaw_moment.SpeedTrimmed, TorqueVectoring):
     """LQ servo on the linear model's states with integral action on beta, scheduled on speed."""
 
     name = "lqr"
@@ -173,9 +161,6 @@ class LQR(TorqueVectoring):
     def table(self, vehicle):
         s = self.settings(vehicle)
         return schedule(vehicle, **{k: s[f"{SECTION}.{k}"] for k in _DESIGN})
-
-    def initial_state(self, trim_torque_Nm):
-        return speed.initial_state(speed.SECTION, self.cp[P_SPEED + speed.KI], trim_torque_Nm)
 
 
 _DESIGN = ("side_slip_scale_rad", "yaw_rate_scale_radps", "side_slip_integral_scale_rad_s", "roll_scale_rad",

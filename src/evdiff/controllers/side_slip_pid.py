@@ -14,9 +14,8 @@ from pydantic import Field
 
 from evdiff._jit import njit
 from evdiff._tables import interp_clamped
-from evdiff.controllers import slip_limit, speed
+from evdiff.controllers import slip_limit, speed, yaw_moment
 from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring
-from evdiff.controllers.split import split
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_BETA, M_DELTA, M_VX
 
@@ -94,25 +93,14 @@ def step(cp, cs, vp, meas, cmd):
     ff = 0.0
     if cp[P_OWN + FF] != 0.0:
         ff = interp_clamped(cp, P_TABLE, n, vx, FF_COLUMN) * meas[M_DELTA]
-    fade = min(max((vx - cp[P_OWN + VH]) / cp[P_OWN + VW], 0.0), 1.0)
-    dt_max = cp[P_OWN + DTMAX]
+    fade = yaw_moment.handover(vx, cp[P_OWN + VH], cp[P_OWN + VW])
     dt_cmd = fade * (gain * (cp[P_OWN + KP] * e + cp[P_OWN + KI] * i_new + cp[P_OWN + KD] * cs[K_D]) + ff)
-    dt_cmd = min(max(dt_cmd, -dt_max), dt_max)
-    t_base = speed.base_torque(cp, P_SPEED, cs, S_SPEED, first, ts, vp, meas)
-    achieved = split(vp, meas, t_base, dt_cmd, cp[P_OWN + FRONT], cmd)
-    # anti-windup: when the motors cannot give the asked difference, and integrating would
-    # ask for more of it, keep the integrator where it was
-    push = gain * e  # direction in which integration moves dT
-    if abs(achieved) < abs(dt_cmd) - 1e-9 and push * dt_cmd > 0.0:
-        i_new = cs[K_I]
-    if fade == 0.0:
-        i_new = 0.0  # open differential: forget the integral, hand back in from zero
-    cs[K_I] = i_new
-    slip_limit.apply(cp, P_SLIP, vp, meas, cmd)
-    cs[K_FIRST] = 0.0
+    dt_cmd, achieved = yaw_moment.command(cp, cs, vp, meas, cmd, P_SPEED, S_SPEED, P_SLIP, first, dt_cmd,
+                                          cp[P_OWN + DTMAX], cp[P_OWN + FRONT])
+    cs[K_I] = yaw_moment.kept_integral(i_new, cs[K_I], gain * e, dt_cmd, achieved, fade)
 
 
-class SideSlipPID(TorqueVectoring):
+class SideSlipPID(yaw_moment.SpeedTrimmed, TorqueVectoring):
     """The paper's controller: PID on the side-slip error, gain scheduled on speed."""
 
     name = "side-slip-pid"
@@ -124,9 +112,6 @@ class SideSlipPID(TorqueVectoring):
     def table(self, vehicle):
         speeds, gain, ff = _gain_schedule(vehicle)
         return np.column_stack([speeds, gain, ff])
-
-    def initial_state(self, trim_torque_Nm):
-        return speed.initial_state(speed.SECTION, self.cp[P_SPEED + speed.KI], trim_torque_Nm)
 
 
 @functools.lru_cache(maxsize=64)

@@ -26,9 +26,8 @@ from pydantic import Field
 
 from evdiff._jit import njit
 from evdiff._tables import interp_clamped
-from evdiff.controllers import slip_limit, speed
+from evdiff.controllers import slip_limit, speed, yaw_moment
 from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring
-from evdiff.controllers.split import split
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_BETA, M_DELTA, M_P, M_PHI, M_R, M_VX, VEHICLE
 from evdiff.models.vehicle import G
@@ -187,8 +186,8 @@ def reference(cp, p_ref, cs, k_ref, vp, meas, first):
 
 @njit(inline="always")
 def handover(cp, p_ref, vx):
-    """1 above v_h + w_h, 0 below v_h, linear in between."""
-    return min(max((vx - cp[p_ref + RVH]) / cp[p_ref + RVW], 0.0), 1.0)
+    """The fade of :func:`~evdiff.controllers.yaw_moment.handover` with the unit's settings."""
+    return yaw_moment.handover(vx, cp[p_ref + RVH], cp[p_ref + RVW])
 
 
 @njit
@@ -207,26 +206,15 @@ def step_pi(cp, cs, vp, meas, cmd):
         # the steady dT for the steady target: the filter shapes the feedback's target only
         ff = h * (r_ss - interp_clamped(cp, PI_P_TABLE, n, vx, C_RPD) * delta)
     fade = handover(cp, PI_P_REF, vx)
-    dt_max = cp[PI_P_REF + RDTMAX]
     dt_cmd = fade * (h * (cp[PI_P_OWN + 0] * e + cp[PI_P_OWN + 1] * i_new) + ff)
-    dt_cmd = min(max(dt_cmd, -dt_max), dt_max)
-    t_base = speed.base_torque(cp, PI_P_SPEED, cs, PI_S_SPEED, first, ts, vp, meas)
-    achieved = split(vp, meas, t_base, dt_cmd, cp[PI_P_REF + RFRONT], cmd)
-    # anti-windup: when the motors cannot give the asked difference, and integrating would
-    # ask for more of it, keep the integrator where it was (as side_slip_pid)
-    if abs(achieved) < abs(dt_cmd) - 1e-9 and h * e * dt_cmd > 0.0:
-        i_new = cs[K_I]
-    if fade == 0.0:
-        i_new = 0.0  # open differential: forget the integral, hand back in from zero
-    cs[K_I] = i_new
-    slip_limit.apply(cp, PI_P_SLIP, vp, meas, cmd)
-    cs[K_FIRST] = 0.0
+    dt_cmd, achieved = yaw_moment.command(cp, cs, vp, meas, cmd, PI_P_SPEED, PI_S_SPEED, PI_P_SLIP, first,
+                                          dt_cmd, cp[PI_P_REF + RDTMAX], cp[PI_P_REF + RFRONT])
+    cs[K_I] = yaw_moment.kept_integral(i_new, cs[K_I], h * e, dt_cmd, achieved, fade)
 
 
 @njit
 def step_smc(cp, cs, vp, meas, cmd):
     """One sample of yaw-rate-smc (see the module docstring)."""
-    ts = cp[P_TS]
     n = int(cp[SMC_P_REF + RN])
     vx, delta, r = meas[M_VX], meas[M_DELTA], meas[M_R]
     first = cs[K_FIRST] != 0.0
@@ -240,20 +228,15 @@ def step_smc(cp, cs, vp, meas, cmd):
             + interp_clamped(cp, b, n, vx, C_B21) * delta)
     dt_eq = (r_ref_rate - free) / interp_clamped(cp, b, n, vx, C_B22)
     sat = min(max(s / cp[SMC_P_OWN + 1], -1.0), 1.0)
-    dt_max = cp[SMC_P_REF + RDTMAX]
     dt_cmd = handover(cp, SMC_P_REF, vx) * (dt_eq - cp[SMC_P_OWN + 0] * sat)
-    dt_cmd = min(max(dt_cmd, -dt_max), dt_max)
-    t_base = speed.base_torque(cp, SMC_P_SPEED, cs, SMC_S_SPEED, first, ts, vp, meas)
-    split(vp, meas, t_base, dt_cmd, cp[SMC_P_REF + RFRONT], cmd)
-    slip_limit.apply(cp, SMC_P_SLIP, vp, meas, cmd)
-    cs[K_FIRST] = 0.0
+    yaw_moment.command(cp, cs, vp, meas, cmd, SMC_P_SPEED, SMC_S_SPEED, SMC_P_SLIP, first, dt_cmd,
+                       cp[SMC_P_REF + RDTMAX], cp[SMC_P_REF + RFRONT])
 
 
 # ---------------------------------------------------------------------------- classes
-class _YawRateBase(TorqueVectoring):
+class _YawRateBase(yaw_moment.SpeedTrimmed, TorqueVectoring):
     """What the two share: the refusal, the schedule, the derived grip, the trimmed start."""
 
-    _P_SPEED = 0
 
 
     def settings(self, vehicle) -> dict:
@@ -266,9 +249,6 @@ class _YawRateBase(TorqueVectoring):
     def table(self, vehicle):
         return _schedule(vehicle)
 
-    def initial_state(self, trim_torque_Nm):
-        return speed.initial_state(speed.SECTION, self.cp[self._P_SPEED + speed.KI], trim_torque_Nm)
-
 
 class YawRatePIController(_YawRateBase):
     """PI on the yaw-rate error with the linear model's feed-forward, gain scheduled on speed."""
@@ -278,7 +258,6 @@ class YawRatePIController(_YawRateBase):
     SECTIONS = {PI_SECTION: YawRatePI, REF_SECTION: YawReference, speed.SECTION: speed.SpeedUnit,
                 slip_limit.SECTION: slip_limit.SlipLimit}
     kernel = staticmethod(step_pi)
-    _P_SPEED = PI_P_SPEED
 
 
 class YawRateSMCController(_YawRateBase):
@@ -289,7 +268,6 @@ class YawRateSMCController(_YawRateBase):
     SECTIONS = {SMC_SECTION: YawRateSMC, REF_SECTION: YawReference, speed.SECTION: speed.SpeedUnit,
                 slip_limit.SECTION: slip_limit.SlipLimit}
     kernel = staticmethod(step_smc)
-    _P_SPEED = SMC_P_SPEED
 
 
 def tyre_peak_friction(vehicle) -> float:
