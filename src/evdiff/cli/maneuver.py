@@ -25,7 +25,10 @@ _FLAGS = {"speed": "speed_mps", "ay": "ay_mps2", "method": "method", "radius": "
 def maneuver_command(
     name: str = typer.Argument(..., help="the manoeuvre (evdiff maneuver list: all of them)"),
     vehicle: str = typer.Option("fsae-ev", "--vehicle", help="preset name or path to a vehicle YAML file"),
-    controller: str = typer.Option("equal-torque", "--controller", help="equal-torque, ackermann, side-slip-pid, ..."),
+    controller: str = typer.Option(
+        "equal-torque", "--controller",
+        help="equal-torque, ackermann, side-slip-pid, yaw-rate-pi, ..., or a mechanical baseline: open-differential, "
+             "locked-differential, limited-slip-differential (equal torque on the car with that differential)"),
     speed: Optional[float] = typer.Option(None, "--speed", help="test or entry speed, m/s"),
     ay: Optional[float] = typer.Option(None, "--ay", help="reference lateral acceleration, m/s^2"),
     method: Optional[str] = typer.Option(None, "--method", help="iso4138: constant-radius or constant-speed"),
@@ -39,7 +42,8 @@ def maneuver_command(
     vehicle_settings: Optional[List[str]] = typer.Option(
         None, "--vehicle-set", help="vehicle value KEY=VALUE by dotted path, repeatable"),
     controllers: Optional[str] = typer.Option(
-        None, "--controllers", help="'all': comma-separated controllers (default equal-torque,ackermann,side-slip-pid)"),
+        None, "--controllers", help="'all': comma-separated controllers and baselines (default open-differential,locked-differential,"
+                             "limited-slip-differential,equal-torque,ackermann,side-slip-pid)"),
     sensing: Optional[str] = typer.Option(
         None, "--sensing", help="'all': comma-separated sensing cases, 'truth' (the default) or SENSORS+ESTIMATOR "
                                 "(e.g. truth,automotive+ekf,automotive+kinematic)"),
@@ -54,12 +58,20 @@ def maneuver_command(
     """Run a standard test manoeuvre (ISO 7401, ISO 4138, ISO 3888, sine with dwell, split
     grip) and report its characteristic values; ``list`` names them all."""
     from evdiff.maneuvers import registry
+    from evdiff.parameters.baselines import resolve
     from evdiff.parameters.vehicle import load_vehicle
 
     with input_errors():
         if name == "list":
             for n in registry.names():
                 typer.echo(f"{n:24s} {registry.maneuver(n).DESCRIPTION}")
+            from evdiff.controllers.registry import names as controller_names
+            from evdiff.parameters.baselines import ALIASES, names as baseline_names
+
+            aliases = {v: k for k, v in ALIASES.items()}
+            typer.echo("\ncontrollers (--controller, --controllers): " + ", ".join(controller_names()))
+            typer.echo("mechanical baselines (equal torque through that differential on the driven axle): "
+                       + ", ".join(f"{b} ({aliases[b]})" for b in baseline_names()))
             return
         if name == "all":
             _league(vehicle, controllers, executor, workers, scheduler, out, as_json,
@@ -80,6 +92,7 @@ def maneuver_command(
         changes = _parse_assignments(vehicle_settings, "--vehicle-set")
         if changes:
             car = car.replace(**changes)
+        car, controller = resolve(car, controller)  # a mechanical baseline: its car, equal torque
         if ":" in controller:  # a user's class, "package.module:Class" (as in sweeps)
             from evdiff.sweeps.runner import _make_controller
 
@@ -125,7 +138,7 @@ def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, ex
                                      "drop the manoeuvre and controller options (run one manoeuvre to set them)")
     if out is None:
         raise registry.ManeuverError("'evdiff maneuver all' needs --out DIR (the league table and figures go there)")
-    names = [c.strip() for c in (controllers or ",".join(league.PAPER_CONTROLLERS)).split(",") if c.strip()]
+    names = [c.strip() for c in (controllers or ",".join(league.DEFAULT_CONTROLLERS)).split(",") if c.strip()]
     cases = [z.strip() for z in (sensing or "truth").split(",") if z.strip()]
     rows = league.run_league(vehicle, names, out, executor=executor, workers=workers, scheduler=scheduler,
                              sensing=cases)

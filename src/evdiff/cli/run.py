@@ -196,7 +196,9 @@ def _print_table(result: dict) -> None:
 def run(
     vehicle: str = typer.Option("fsae-ev", "--vehicle", help="preset name or path to a vehicle YAML file"),
     controller: str = typer.Option("side-slip-pid", "--controller",
-                                   help="equal-torque, ackermann or side-slip-pid"),
+                                   help="equal-torque, ackermann, side-slip-pid, yaw-rate-pi, yaw-rate-smc, lqr, mpc, "
+                                        "or a mechanical baseline: open-differential, locked-differential, "
+                                        "limited-slip-differential (equal torque on the car with that differential)"),
     scenario: str = typer.Option("step-0.1", "--scenario",
                                  help="step or sine (with --amplitude), a built-in name (step-0.1, sine-0.13, ...) "
                                       "or a scenario YAML file"),
@@ -223,6 +225,7 @@ def run(
 ) -> None:
     """Simulate one electronic differential through one scenario and report the paper's
     error metrics (E34-E36), stability and the final state."""
+    from evdiff.parameters.baselines import resolve
     from evdiff.parameters.vehicle import load_vehicle
     from evdiff.simulation import Simulation
 
@@ -233,6 +236,7 @@ def run(
         changes = _parse_assignments(vehicle_settings, "--vehicle-set")
         if changes:
             car = car.replace(**changes)
+        car, controller = resolve(car, controller)  # a mechanical baseline: its car, and equal torque
         ctrl, sample_time = build_controller(controller, _parse_assignments(settings, "--set"), car)
         sc = build_scenario(scenario, amplitude, frequency, speed, duration)
         sol = Simulation(car, ctrl, sc, sample_time_s=sample_time, sensors=sensors, estimator=estimator).solve()

@@ -4,12 +4,16 @@ controller), ``league.md`` (manoeuvre x controller: pass/fail and the key value)
 ``results.json`` and one figure per manoeuvre with the controllers overlaid.
 
 Each manoeuvre runs with its default options (docs/maneuvers/); a manoeuvre that fails
-with an error is a row with its error, never the end of the table.
+with an error is a row with its error, never the end of the table. A controller may be a
+mechanical baseline (``open-differential``, ``locked-differential``,
+``limited-slip-differential``: :mod:`evdiff.parameters.baselines`): its column runs
+equal torque on the car with that differential on its driven axle.
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 import sys
@@ -19,8 +23,12 @@ from evdiff._json import jsonable
 from evdiff._outdir import check_output_folder
 from evdiff.errors import ManeuverError
 from evdiff.maneuvers.registry import maneuver, names, options
+from evdiff.parameters import baselines
 
 PAPER_CONTROLLERS = ("equal-torque", "ackermann", "side-slip-pid")
+DEFAULT_CONTROLLERS = (*baselines.names(), *PAPER_CONTROLLERS)
+"""The league's default columns: the three mechanical baselines and the paper's three
+controllers (the other registered controllers are added by name: ``controllers=``)."""
 
 
 def run_task(name: str, vehicle_data: dict, origin: str, controller: str, sensing: str = "truth"):
@@ -30,12 +38,15 @@ def run_task(name: str, vehicle_data: dict, origin: str, controller: str, sensin
     from evdiff.simulation.sensing import with_sensing
     from evdiff.sweeps.runner import _make_controller
 
-    car = validate_vehicle(dict(vehicle_data), origin=origin)
-    ctrl = _make_controller(controller, {})
+    car, built = baselines.resolve(validate_vehicle(dict(vehicle_data), origin=origin), controller)
+    ctrl = _make_controller(built, {})
     spec = parse_sensing(sensing)
     if spec is not None:
         ctrl = with_sensing(ctrl, *spec)
-    return maneuver(name).run(car, ctrl, options(name))
+    res = maneuver(name).run(car, ctrl, options(name))
+    if built != controller:  # a baseline: the result carries its name, not equal torque's
+        res = dataclasses.replace(res, controller=controller if spec is None else f"{controller} @ {sensing}")
+    return res
 
 
 def parse_sensing(text: str):
@@ -82,11 +93,12 @@ def _overlay(name: str, results: list):
     return fig
 
 
-def run_league(vehicle, controllers=PAPER_CONTROLLERS, out_dir=None, *, maneuvers=None, executor="processes",
+def run_league(vehicle, controllers=DEFAULT_CONTROLLERS, out_dir=None, *, maneuvers=None, executor="processes",
                workers: int | None = None, scheduler: str | None = None, progress: bool | None = None,
                sensing=("truth",)):
-    """Every manoeuvre (or those named) for every controller on ``vehicle`` (a name, a
-    file or a Vehicle), for every ``sensing`` (:func:`parse_sensing`: 'truth',
+    """Every manoeuvre (or those named) for every controller (a registered name, a
+    ``package.module:Class`` or a mechanical baseline) on ``vehicle`` (a name, a file or a
+    Vehicle), for every ``sensing`` (:func:`parse_sensing`: 'truth',
     'automotive+ekf', ...). Returns the rows (dicts); with ``out_dir`` writes the table,
     the results and the figures there."""
     from evdiff.parameters.vehicle import Vehicle, load_vehicle
@@ -98,6 +110,10 @@ def run_league(vehicle, controllers=PAPER_CONTROLLERS, out_dir=None, *, maneuver
         raise ManeuverError("no manoeuvre is registered")
     for n in chosen:
         maneuver(n)
+    # a baseline's column carries its full name; one the car cannot take: one error before anything runs
+    controllers = [baselines.canonical(c) if baselines.is_baseline(c) else c for c in controllers]
+    for c in controllers:
+        baselines.resolve(car, c)
     sensing = list(sensing) or ["truth"]
     for z in sensing:
         spec = parse_sensing(z)
