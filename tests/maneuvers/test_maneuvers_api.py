@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from pydantic import Field
 
-from evdiff.errors import ManeuverError
+from evdiff.errors import EvdiffInputError, ManeuverError
 from evdiff.maneuvers import ManeuverResult, league, registry
 from evdiff.maneuvers.base import ManeuverOptions
 
@@ -98,7 +98,7 @@ def test_the_league_table_keeps_every_row_and_the_errors(tmp_path):
 def test_the_league_refuses_an_output_that_is_a_file(tmp_path):
     f = tmp_path / "file"
     f.write_text("x")
-    with pytest.raises(ManeuverError, match="not a folder"):
+    with pytest.raises(EvdiffInputError, match="exists and is not a folder"):  # the check every command shares
         league.run_league("fsae-ev", ["equal-torque"], f, maneuvers=["test-step"], executor="serial")
 
 
