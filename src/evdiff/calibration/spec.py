@@ -178,9 +178,13 @@ class ResolvedCalibration:
                                           "simulation": spec.simulation.model_dump()}, origin=origin))
             except SweepSpecError as exc:
                 msg = str(exc).removeprefix(f"{origin}: ")
-                if "field 'vehicle'" in msg:
-                    fail(("vehicle",), msg.split(": ", 1)[-1])
-                fail(("targets", i, "run"), msg.replace("field 'controllers.0'", "field 'controller'"))
+                field, _, rest = msg.removeprefix("field '").partition("': ")
+                if not rest:
+                    fail(("targets", i, "run"), msg)
+                if field == "vehicle":
+                    fail(("vehicle",), rest)
+                sub = ("controller",) if field.startswith("controllers") else tuple(field.split("."))
+                fail(("targets", i, "run", *sub), rest)
 
         # names: checked as a sweep checks them, against every target's controller
         controllers = list(dict.fromkeys(t.run.controller for t in spec.targets))
