@@ -94,6 +94,19 @@ class _Evaluator:
         return [r["cost"] for r in self.records(list(xs))]
 
 
+def check_budget(cal, max_evaluations=None) -> int:
+    """The evaluation budget, refused (EvdiffInputError) if it does not hold DE's first population."""
+    from evdiff.errors import EvdiffInputError
+
+    opt = cal.spec.optimizer
+    budget = int(max_evaluations or opt.max_evaluations)
+    pop = opt.popsize * len(cal.names)
+    if budget < pop:
+        raise EvdiffInputError(f"max_evaluations: {budget} is less than one population (optimizer.popsize "
+                               f"{opt.popsize} x {len(cal.names)} parameters = {pop}); give at least {pop}")
+    return budget
+
+
 def calibrate(cal, out_dir, executor="serial", workers=None, scheduler=None, max_evaluations=None,
               progress: bool = True) -> CalibrationResult:
     """Fit ``cal`` (a :class:`~evdiff.calibration.spec.ResolvedCalibration`), writing the
@@ -107,7 +120,7 @@ def calibrate(cal, out_dir, executor="serial", workers=None, scheduler=None, max
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     opt = cal.spec.optimizer
-    budget = int(max_evaluations or opt.max_evaluations)
+    budget = check_budget(cal, max_evaluations)
     n = len(cal.names)
     pop = opt.popsize * n
     # DE evaluates the initial population, then one population per generation

@@ -276,8 +276,10 @@ class ResolvedCalibration:
             elif t.weights is not None:
                 fail((*loc, "weights"), "weights belong to a series target")
             self.targets.append(ResolvedTarget(i, t, rs, self.names, times, measured, weights))
+        # the run contexts by their sweep ids (which leave out the machine's paths), the data in full
         self.id = _stable_hash({"parameters": self.names, "bounds": self.bounds,
-                                "targets": [tg.payload() for tg in self.targets],
+                                "targets": [{**tg.payload(), "context": tg.resolved.context_id}
+                                            for tg in self.targets],
                                 "penalty": spec.optimizer.penalty})
 
 

@@ -9,7 +9,7 @@ import typer
 
 from evdiff.cli import app
 from evdiff.cli._common import input_errors, print_json
-from evdiff.cli.sweep import ExecutorOpt, JsonOpt, NoProgressOpt, SchedulerOpt, WorkersOpt, _check_executor, _run_guarded
+from evdiff.cli.sweep import ExecutorOpt, JsonOpt, NoProgressOpt, SchedulerOpt, WorkersOpt, _check_executor
 
 
 @app.command()
@@ -31,13 +31,23 @@ def calibrate(
     trace.csv, convergence.png and series_<i>.png."""
     from evdiff._outdir import check_output_folder
     from evdiff.calibration import calibrate as run, load_calibration
+    from evdiff.calibration.optimise import check_budget
 
     with input_errors():
         _check_executor(executor, scheduler)
         cal = load_calibration(spec)
+        check_budget(cal, max_evaluations)
         check_output_folder(out)
-    res = _run_guarded(lambda: run(cal, out, executor=executor, workers=workers, scheduler=scheduler,
-                                   max_evaluations=max_evaluations, progress=not no_progress))
+    try:
+        res = run(cal, out, executor=executor, workers=workers, scheduler=scheduler,
+                  max_evaluations=max_evaluations, progress=not no_progress)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: the evaluations finished so far are stored in {out}; re-run the same command "
+                   f"to continue", err=True)
+        raise typer.Exit(code=130) from None
+    except RuntimeError as exc:  # an executor failure (a worker died, the scheduler went away)
+        typer.echo(f"error: {exc}; the evaluations finished so far are stored, re-run to continue", err=True)
+        raise typer.Exit(code=1) from None
     if as_json:
         print_json({"parameters": res.parameters, "cost": res.cost, "evaluations": res.evaluations,
                     "simulated": res.simulated, "identifiability": res.identifiability, "out": str(out)})
