@@ -36,6 +36,14 @@ def _find(node, key):
     return None, None
 
 
+def _last_line(node) -> int:
+    """0-based line of the last scalar under ``node`` (a block mapping's own end mark lies
+    at the next key)."""
+    while isinstance(node, (yaml.MappingNode, yaml.SequenceNode)) and node.value:
+        node = node.value[-1][1] if isinstance(node, yaml.MappingNode) else node.value[-1]
+    return node.end_mark.line
+
+
 def vehicle_file_text(cal, fitted: dict, comments: dict) -> str:
     """The vehicle file's own text with each fitted value put in and marked ``# fitted: ...``
     (``fitted``: vehicle-file dotted path -> value; a key the file does not have is
@@ -43,38 +51,47 @@ def vehicle_file_text(cal, fitted: dict, comments: dict) -> str:
     src = _vehicle_source(cal)
     lines = src.read_text().splitlines()
     for path, value in fitted.items():
-        root = yaml.compose("\n".join(lines) + "\n")
-        node, parts = root, path.split(".")
-        depth, knode = 0, None
-        for part in parts:
-            k, v = _find(node, part)
-            if k is None:
+        parts = path.split(".")
+        while True:
+            root = yaml.compose("\n".join(lines) + "\n")
+            node, depth, knode, flow = root, 0, None, None
+            for part in parts:
+                if isinstance(node, yaml.MappingNode) and node.flow_style and knode is not None:
+                    flow = (knode, node)
+                    break
+                k, v = _find(node, part)
+                if k is None:
+                    break
+                knode, node, depth = k, v, depth + 1
+            if flow is None and isinstance(node, yaml.MappingNode) and node.flow_style and knode is not None:
+                flow = (knode, node)
+            if flow is None:
                 break
-            knode, node, depth = k, v, depth + 1
-        text = f"{_fmt(value)}  # {comments[path]}"
+            # open a flow mapping ("scaling: {LKY: 0.8}") into a block, keeping its comment
+            fk, fnode = flow
+            ln = fk.start_mark.line
+            line = lines[ln]
+            comment = line[fnode.end_mark.column:].strip()
+            ind = fk.start_mark.column + 2
+            lines[ln] = line[:fk.start_mark.column] + f"{fk.value}:" + (f"  {comment}" if comment else "")
+            lines[ln + 1:ln + 1] = [" " * ind + f"{k.value}: {v.value}" for k, v in fnode.value]
+            if not fnode.value:
+                lines.insert(ln + 1, " " * ind + "__placeholder__: 0")
+        shown = json.dumps(value) if isinstance(value, str) else _fmt(value)
+        text = f"{shown}  # {comments[path]}"
         if depth == len(parts) and isinstance(node, yaml.ScalarNode):
             ln = node.start_mark.line
             line = lines[ln]
             lines[ln] = line[:node.start_mark.column] + text.replace("# fitted:", f"# fitted (was {node.value}):", 1)
             continue
-        # add the missing keys under the deepest section found
+        # add the missing keys at the end of the deepest section found
         rest = parts[depth:]
         indent = (knode.start_mark.column + 2) if knode is not None else 0
-        if isinstance(node, yaml.MappingNode) and node.flow_style:
-            ln = knode.start_mark.line
-            line = lines[ln]
-            comment = line[node.end_mark.column:].strip()
-            items = [(k.value, v.value) for k, v in node.value]
-            lines[ln] = line[:knode.start_mark.column] + f"{knode.value}:" + (f"  {comment}" if comment else "")
-            lines[ln + 1:ln + 1] = [" " * indent + f"{a}: {b}" for a, b in items]
-            at = ln + 1 + len(items)
-        else:
-            at = node.end_mark.line if node.end_mark.column == 0 else node.end_mark.line + 1
-            while at > 0 and not lines[at - 1].strip():
-                at -= 1
+        at = _last_line(node) + 1
         new = [" " * (indent + 2 * i) + f"{p}:" for i, p in enumerate(rest[:-1])]
         new.append(" " * (indent + 2 * (len(rest) - 1)) + f"{rest[-1]}: {text}")
         lines[at:at] = new
+    lines = [ln for ln in lines if ln.strip() != "__placeholder__: 0"]
     return "\n".join(lines) + "\n"
 
 
@@ -102,6 +119,12 @@ def write_outputs(cal, result, records: list[dict]) -> list[Path]:
         fitted[p] = value
         comments[p] = (f"fitted: targets {target_names}, bounds [{_fmt(lo)}, {_fmt(hi)}]"
                        f"{'' if ident['identified'] else ', NOT identified by the targets'}")
+    src = _vehicle_source(cal)
+    tyre = Path(cal.vehicle.tyre.file)
+    if src is not None and not tyre.is_absolute() and (src.parent / tyre).is_file():
+        # a tyre file beside the user's vehicle file: named absolutely, so best.yaml loads from DIR
+        fitted["tyre.file"] = str((src.parent / tyre).resolve())
+        comments["tyre.file"] = f"{tyre} of {src.name}, as an absolute path"
     text = vehicle_file_text(cal, fitted, comments)
     header = (f"# {cal.spec.name}: {cal.spec.vehicle} with the values evdiff calibrate fitted (cost "
               f"{_fmt(result.cost)} after {result.evaluations} evaluations); lines marked 'fitted' changed\n")
