@@ -69,14 +69,16 @@ def evaluate_target(target: dict, params: dict) -> dict:
             ok = isinstance(got, (int, float)) and math.isfinite(got)
             res.append((got - value) / tol if ok else 0.0)
             out["violations"] += int(not ok)
-    out["residuals"] = res
+    # 7 significant digits: ample for the identifiability differences, and a third of the store's size
+    out["sum_sq"] = float(np.sum(np.square(res)))  # the cost, from the unrounded residuals
+    out["residuals"] = [float(f"{r:.7g}") for r in res]
     return out
 
 
 def evaluate(targets: list[dict], params: dict, penalty: float) -> dict:
     """The cost of ``params`` over all ``targets`` (the executor task of one evaluation)."""
     parts = [evaluate_target(t, params) for t in targets]
-    costs = [float(np.sum(np.square(p["residuals"]))) + penalty * p["violations"] for p in parts]
+    costs = [p.get("sum_sq", 0.0) + penalty * p["violations"] for p in parts]
     return {"cost": float(sum(costs)), "target_costs": costs, "targets": parts}
 
 
