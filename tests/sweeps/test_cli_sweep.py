@@ -53,7 +53,7 @@ def test_stability_map_2x2(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
     text = md.read_text()
     assert "| equal-torque |" in text and "| side-slip-pid |" in text and "10 m/s" in text
-    df = load_results(out)
+    df = load_results(out / "runs")
     assert len(df) == 8 and set(df["controller"]) == {"equal-torque", "side-slip-pid"}
     assert set(df["scenario.speed_mps"]) == {10.0, 15.0} and set(df["scenario.amplitude_rad"]) == {0.05, 0.1}
     res = runner.invoke(app, ["stability-map", "--speeds", "10,fast", "--out", str(out)])

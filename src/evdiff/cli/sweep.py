@@ -9,8 +9,11 @@ from typing import Annotated, Optional
 import typer
 
 from evdiff.cli import app
+from evdiff._outdir import check_output_folder
 from evdiff.cli._common import input_errors, parse_floats, print_json
 from evdiff.errors import EvdiffInputError
+from evdiff.sweeps.executors import DEFAULT_DASK_TIMEOUT_S
+from evdiff.sweeps.spec import MAX_RUNS
 
 ExecutorOpt = Annotated[str, typer.Option("--executor", help="processes (local worker processes), dask, or serial.")]
 SchedulerOpt = Annotated[Optional[str], typer.Option(
@@ -20,6 +23,13 @@ WorkersOpt = Annotated[Optional[int], typer.Option(
     "--workers", min=1, help="Worker processes (default: the CPUs available; a LocalCluster's size for dask).")]
 NoProgressOpt = Annotated[bool, typer.Option("--no-progress", help="Do not draw the progress bar.")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")]
+AllowImportOpt = Annotated[bool, typer.Option(
+    "--allow-import", help="Let controllers given as package.module:Class import their module (this runs that "
+                           "module's code).")]
+MaxRunsOpt = Annotated[int, typer.Option(
+    "--max-runs", min=1, help="Refuse a sweep of more runs than this (counted before any run is made).")]
+TimeoutOpt = Annotated[float, typer.Option(
+    "--timeout", min=0.1, help="Seconds to wait for the Dask scheduler at --scheduler.")]
 
 
 def _check_executor(executor: str, scheduler: Optional[str]) -> None:
@@ -41,10 +51,35 @@ def _summary_lines(s, df) -> list[str]:
     if s.quarantined:
         lines.append(f"warning: {len(s.quarantined)} unreadable part files set aside and their runs re-run: "
                      f"{', '.join(s.quarantined)}")
+    if s.worker_lost:
+        lines.append(f"error: {s.worker_lost} runs killed the worker process running them (stored as failed, "
+                     "error 'WorkerLost'); the other runs are saved")
     if s.lost:
         lines.append(f"warning: {s.lost} runs in {len(s.chunk_errors)} chunks could not be run "
                      f"(re-run to retry): {s.chunk_errors[0]}")
     return lines
+
+
+def _exit_code(s, df) -> int:
+    """1 when no run of the spec succeeded (every stored row failed, or none is stored),
+    when a run killed its worker, or when runs were lost; else 0 (unstable runs and some
+    refused runs are results)."""
+    succeeded = int(df["error"].isna().sum()) if len(df) and "error" in df else 0
+    return 1 if (succeeded == 0 or s.worker_lost or s.lost) else 0
+
+
+def _finish(s, df, lines, as_json, extra) -> None:
+    code = _exit_code(s, df)
+    if as_json:
+        print_json({**s.as_dict(), **extra})
+    else:
+        for line in lines:
+            typer.echo(line)
+    if code and not (len(df) and "error" in df and df["error"].isna().any()):
+        typer.echo(f"error: no run succeeded ({s.total} in the spec): see the 'error' column of the results",
+                   err=True)
+    if code:
+        raise typer.Exit(code=code)
 
 
 def _run_guarded(fn):
@@ -71,24 +106,23 @@ def sweep(
                                                       "spec's, else automatic).")] = None,
     no_progress: NoProgressOpt = False,
     as_json: JsonOpt = False,
+    allow_import: AllowImportOpt = False,
+    max_runs: MaxRunsOpt = MAX_RUNS,
+    timeout: TimeoutOpt = DEFAULT_DASK_TIMEOUT_S,
 ) -> None:
-    """Run every run of a sweep spec, in chunks, appending one row per run to DIR."""
+    """Run every run of a sweep spec, in chunks, appending one row per run to DIR. Exits 1
+    when no run succeeded or a run killed its worker process."""
     from evdiff.sweeps import Sweep
 
     with input_errors():
         _check_executor(executor, scheduler)
-        sw = Sweep.from_file(spec)
-        if out.exists() and not out.is_dir():
-            raise EvdiffInputError(f"--out: {out} exists and is not a directory")
-    df = _run_guarded(lambda: sw.run(out, executor=executor, workers=workers, scheduler=scheduler,
-                                     progress=not no_progress, chunk_size=chunk_size))
+        check_output_folder(out)
+        sw = Sweep.from_file(spec, allow_import=allow_import, max_runs=max_runs)
+        df = _run_guarded(lambda: sw.run(out, executor=executor, workers=workers, scheduler=scheduler,
+                                         progress=not no_progress, chunk_size=chunk_size, timeout_s=timeout))
     s = sw.summary
-    if as_json:
-        print_json({**s.as_dict(), "results_dir": str(out)})
-        return
-    for line in _summary_lines(s, df):
-        typer.echo(line)
-    typer.echo(f"results: {out} (evdiff.sweeps.load_results or pandas.read_parquet)")
+    lines = [*_summary_lines(s, df), f"results: {out} (evdiff.sweeps.load_results or pandas.read_parquet)"]
+    _finish(s, df, lines, as_json, {"results_dir": str(out)})
 
 
 @app.command("stability-map")
@@ -109,9 +143,13 @@ def stability_map_cmd(
     workers: WorkersOpt = None,
     no_progress: NoProgressOpt = False,
     as_json: JsonOpt = False,
+    allow_import: AllowImportOpt = False,
+    max_runs: MaxRunsOpt = MAX_RUNS,
+    timeout: TimeoutOpt = DEFAULT_DASK_TIMEOUT_S,
 ) -> None:
     """Where each controller stays stable over steer amplitude x speed, and its side-slip
-    error e_beta: writes DIR/stability_map.png and DIR/stability_map.md."""
+    error e_beta: writes DIR/stability_map.png and DIR/stability_map.md (the runs: DIR/runs).
+    Exits 1 when no run succeeded or a run killed its worker process."""
     from evdiff.sweeps.stability_map import stability_map
 
     with input_errors():
@@ -125,14 +163,12 @@ def stability_map_cmd(
         amp = parse_floats(amplitudes, "--amplitudes")
         if duration is not None and not duration > 0:
             raise EvdiffInputError(f"--duration: must be > 0 s, got {duration}")
+        check_output_folder(out)
         result = _run_guarded(lambda: stability_map(
             out, vehicle=vehicle, controllers=ctrl, scenario=scenario, speeds=spd, amplitudes=amp,
             duration_s=duration, executor=executor, workers=workers, scheduler=scheduler,
-            progress=not no_progress))
+            progress=not no_progress, allow_import=allow_import, max_runs=max_runs, timeout_s=timeout))
     s = result.summary
-    if as_json:
-        print_json({**s.as_dict(), "png": str(result.png), "markdown": str(result.markdown)})
-        return
-    for line in _summary_lines(s, result.results):
-        typer.echo(line)
-    typer.echo(f"wrote {result.png} and {result.markdown}")
+    lines = [*_summary_lines(s, result.results), f"wrote {result.png} and {result.markdown}; runs: {out / 'runs'}"]
+    _finish(s, result.results, lines, as_json, {"png": str(result.png), "markdown": str(result.markdown),
+                                                "results_dir": str(out / "runs")})

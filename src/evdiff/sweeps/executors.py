@@ -9,7 +9,16 @@ An executor runs ``fn(*args)`` tasks and hands back results as they complete::
 
 Each task of a sweep is a *chunk* of runs (:func:`evdiff.sweeps.runner.run_chunk`), so
 the per-task cost (pickling, scheduling, a Parquet write in the parent) is paid once per
-chunk, not once per run. A task that raises is yielded with its exception as the result.
+chunk, not once per run. A task that raises is yielded with its exception as the result;
+a task lost with its worker (the process died: a crash, os._exit, the out-of-memory
+killer) is yielded with a :class:`WorkerLost`, and the executor goes on with new
+workers. ``tasks`` may be a mapping or an iterable of ``(key, args)`` pairs, read lazily:
+only about two tasks per worker are in flight at a time.
+
+Workers never outlive the sweep: a :class:`ProcessExecutor` worker runs a watchdog
+thread that ends it within about half a second once the sweep's process is gone (even
+killed with SIGKILL), and the forkserver asks Linux to end it with its parent
+(``prctl(PR_SET_PDEATHSIG)``, see ``evdiff.sweeps._preload``).
 
 - :class:`SerialExecutor`: this process, one chunk after another (debugging, tiny sweeps).
 - :class:`ProcessExecutor`: a ``concurrent.futures.ProcessPoolExecutor``. Workers are
@@ -30,9 +39,52 @@ From a script, start a sweep under ``if __name__ == "__main__":``: worker proces
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import os
+import threading
+import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+WATCHDOG_PERIOD_S = 0.5  # chosen: how soon an orphaned worker notices (a syscall or two each time)
+DEFAULT_DASK_TIMEOUT_S = 10.0  # chosen: a reachable scheduler answers in well under a second
+
+
+class WorkerLost(RuntimeError):
+    """A task did not come back because the worker process running it died."""
+
+
+def _task_items(tasks):
+    return iter(tasks.items()) if isinstance(tasks, dict) else iter(tasks)
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie (a killed parent not yet reaped)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover - exists, another user's (the pid was reused)
+        return False
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:  # no /proc (not Linux): kill(0) decided
+        return True
+
+
+def _watch_parent(sweep_pid: int, parent_pid: int) -> None:
+    while True:
+        time.sleep(WATCHDOG_PERIOD_S)
+        if os.getppid() != parent_pid or not _alive(sweep_pid):
+            os._exit(1)
+
+
+def _worker_init(sweep_pid: int) -> None:
+    """Initializer of every process-pool worker: a daemon thread that ends the worker
+    when the sweep's process (or the worker's parent, the forkserver) is gone."""
+    threading.Thread(target=_watch_parent, args=(sweep_pid, os.getppid()), daemon=True,
+                     name="evdiff-parent-watchdog").start()
 
 
 def default_workers() -> int:
@@ -74,7 +126,7 @@ class SerialExecutor(Executor):
     name = "serial"
 
     def run_tasks(self, fn, tasks):
-        for key, args in tasks.items():
+        for key, args in _task_items(tasks):
             try:
                 res = fn(*args)
             except Exception as exc:  # noqa: BLE001
@@ -110,7 +162,8 @@ class ProcessExecutor(Executor):
 
     def start(self):
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_mp_context(self.start_method))
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=_mp_context(self.start_method),
+                                             initializer=_worker_init, initargs=(os.getpid(),))
 
     def close(self):
         if self._pool is not None:
@@ -130,19 +183,31 @@ class ProcessExecutor(Executor):
         from concurrent.futures.process import BrokenProcessPool
 
         self.start()
-        pending = {self._pool.submit(fn, *args): key for key, args in tasks.items()}
+        items = _task_items(tasks)
+        pending: dict = {}
+
+        def fill():
+            for key, args in itertools.islice(items, max(0, 2 * self.workers - len(pending))):
+                pending[self._pool.submit(fn, *args)] = key
+
+        fill()
         try:
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                broken = False
                 for f in done:
                     key = pending.pop(f)
                     exc = f.exception()
                     if isinstance(exc, BrokenProcessPool):
-                        raise RuntimeError(
-                            "a worker process died (killed, out of memory, crashed, or - from a script - the "
-                            "sweep was not started under `if __name__ == \"__main__\":`); the chunks finished "
-                            "so far are saved, re-run the same command to resume") from exc
+                        broken = True
+                        exc = WorkerLost(f"a worker process died while this task was in flight ({exc})")
                     yield key, (exc if exc is not None else f.result())
+                if broken:  # every task in flight is lost with the pool: report them, go on with new workers
+                    for f in list(pending):
+                        yield pending.pop(f), WorkerLost("a worker process died while this task was in flight")
+                    self.close()
+                    self.start()
+                fill()
         finally:
             for f in pending:
                 f.cancel()
@@ -182,8 +247,9 @@ class DaskExecutor(Executor):
     name = "dask"
 
     def __init__(self, address: str | None = None, workers: int | None = None, client=None,
-                 warm: bool = True):
+                 warm: bool = True, timeout_s: float = DEFAULT_DASK_TIMEOUT_S):
         self.address, self._client, self._own = address, client, client is None
+        self.timeout_s = float(timeout_s)
         self.workers = int(workers) if workers else (None if address or client else default_workers())
         self._cluster = None
         self._warm = warm
@@ -199,7 +265,20 @@ class DaskExecutor(Executor):
         from distributed import Client
 
         if self.address:
-            self._client = Client(self.address, set_as_default=False)
+            import logging
+
+            # distributed logs every failed connection attempt (~40 lines); the one error below says it
+            log = logging.getLogger("distributed")
+            level = log.level
+            log.setLevel(logging.CRITICAL)
+            try:
+                self._client = Client(self.address, set_as_default=False, timeout=self.timeout_s)
+            except (OSError, TimeoutError) as exc:
+                raise RuntimeError(
+                    f"cannot reach the Dask scheduler at {self.address} within {self.timeout_s:g} s "
+                    f"({type(exc).__name__}); check the address, or give more time with --timeout") from None
+            finally:
+                log.setLevel(level)
         else:
             self._cluster = local_cluster(self.workers)
             self._client = Client(self._cluster, set_as_default=False)
@@ -226,24 +305,37 @@ class DaskExecutor(Executor):
 
         client = self.client
         futures = {}
-        for key, args in tasks.items():
-            futures[client.submit(fn, *args, pure=False, key=f"evdiff-chunk-{key}-{os.urandom(4).hex()}")] = key
-        ac = as_completed(list(futures), loop=client.loop)
+        ac = as_completed(loop=client.loop)
+        items = _task_items(tasks)
+        n_inflight = 2 * max(1, self.workers or 1)
+
+        def fill():
+            for key, args in itertools.islice(items, max(0, n_inflight - len(futures))):
+                f = client.submit(fn, *args, pure=False, key=f"evdiff-chunk-{key}-{os.urandom(4).hex()}")
+                futures[f] = key
+                ac.add(f)
+
+        fill()
         try:
-            for f in ac:
+            while futures:
+                f = next(ac)
                 key = futures.pop(f)
                 try:
                     res = f.result()
                 except Exception as exc:  # noqa: BLE001 - a chunk that failed on the cluster
-                    res = exc
+                    from distributed import KilledWorker
+
+                    res = WorkerLost(f"{type(exc).__name__}: {exc}") if isinstance(exc, KilledWorker) else exc
                 f.release()
                 yield key, res
+                fill()
         finally:
             if futures:
                 client.cancel(list(futures))
 
 
-def make_executor(executor="processes", workers: int | None = None, scheduler: str | None = None) -> Executor:
+def make_executor(executor="processes", workers: int | None = None, scheduler: str | None = None,
+                  timeout_s: float = DEFAULT_DASK_TIMEOUT_S) -> Executor:
     """An executor by name ('processes', 'dask', 'serial'), or the given object."""
     if isinstance(executor, Executor):
         return executor
@@ -252,11 +344,11 @@ def make_executor(executor="processes", workers: int | None = None, scheduler: s
             raise ValueError("--scheduler is for the dask executor")
         return ProcessExecutor(workers)
     if executor == "dask":
-        return DaskExecutor(address=scheduler, workers=workers)
+        return DaskExecutor(address=scheduler, workers=workers, timeout_s=timeout_s)
     if executor == "serial":
         return SerialExecutor()
     raise ValueError(f"unknown executor '{executor}' (processes, dask or serial)")
 
 
-__all__ = ["DaskExecutor", "Executor", "ProcessExecutor", "SerialExecutor", "default_workers", "local_cluster",
-           "make_executor"]
+__all__ = ["DaskExecutor", "Executor", "ProcessExecutor", "SerialExecutor", "WorkerLost", "default_workers",
+           "local_cluster", "make_executor"]

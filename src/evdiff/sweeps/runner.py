@@ -13,7 +13,6 @@ therefore exactly those of the same run made by :func:`evdiff.simulation.simulat
 
 from __future__ import annotations
 
-import importlib
 import os
 import time
 
@@ -42,12 +41,10 @@ def _base_vehicle(context: dict):
 
 
 def _make_controller(name: str, settings: dict):
-    if ":" in name:  # a user's class, "package.module:Class"
-        mod, _, attr = name.partition(":")
-        obj = importlib.import_module(mod)
-        for part in attr.split("."):
-            obj = getattr(obj, part)
-        return obj(**settings)
+    if ":" in name:  # a user's class, "package.module:Class" (the spec was resolved with allow_import)
+        from evdiff.sweeps.spec import import_controller
+
+        return import_controller(name)(**settings)
     from evdiff.controllers.registry import make_controller
 
     return make_controller(name, **settings)
@@ -89,11 +86,17 @@ def run_one(context: dict, run: dict) -> dict:
         row["error"] = None
     except Exception as exc:  # noqa: BLE001 - recorded, by design
         msg = str(exc).strip() or repr(exc)
-        row["error"] = f"{type(exc).__name__}: {msg}"
-        # a failed run did not stay stable; its metrics stay empty (null)
-        row.update(stable=False, cause="error", window_complete=False, rk_steps=0)
+        row = failed_row(run, f"{type(exc).__name__}: {msg}")
     row["wall_time_s"] = time.perf_counter() - t0
     return row
+
+
+def failed_row(run: dict, error: str) -> dict:
+    """The row of a run that raised (or killed its worker): ``error`` is "Type: message";
+    it did not stay stable (cause 'error') and its metrics stay empty (null)."""
+    return {"run_id": run["run_id"], "run_index": run["run_index"], "controller": run["controller"],
+            "sample": run["sample"], **run["params"], "error": error, "stable": False, "cause": "error",
+            "window_complete": False, "rk_steps": 0, "wall_time_s": 0.0}
 
 
 def run_chunk(context: dict, runs: list[dict]) -> list[dict]:

@@ -26,8 +26,22 @@ Parameter names carry a prefix: ``vehicle.`` + a dotted path of the vehicle file
 controller setting (``controller.side_slip.kp``, ``controller.speed.kp_Nm_per_mps``; a
 name without its section, ``controller.kp``, is completed when it is unique) or
 ``scenario.`` + a :class:`~evdiff.scenarios.Scenario` field (``scenario.speed_mps``).
-Names are checked when the spec is loaded; values are checked by each run, so a value the
-vehicle or scenario refuses makes that run fail (its error is recorded) and not the sweep.
+Names are checked when the spec is loaded, and so is every value of ``fixed``, ``grid`` and
+a ``choice`` before any run is made: a grid holds no value twice (15 and 15.0 are one
+value), and the values of one parameter are all numbers (finite), all booleans or all
+text, so a column keeps its type (an error names the column and the value's index). The
+ranges are checked by each run, so a value the vehicle or scenario refuses makes that
+run fail (its error is recorded) and not the sweep.
+
+What a spec may do: read the vehicle, scenario and sensors files it names, and run the
+built-in controllers. A controller given as ``"package.module:Class"`` imports that module,
+which runs its code: it is refused unless the caller opts in (``allow_import=True``,
+``evdiff sweep --allow-import``), and the object must be a controller class (one with
+``reset`` and ``step``).
+
+The number of runs is counted before any is made and refused above ``max_runs``
+(:data:`MAX_RUNS` by default; ``--max-runs``); runs are generated one at a time
+(:meth:`ResolvedSpec.iter_runs`), never as a whole list.
 
 Every run gets a stable id, a hash of everything that determines it (vehicle data,
 controller, scenario, parameter values, simulation options, Monte-Carlo sample index), so
@@ -54,6 +68,11 @@ from evdiff._yamlfile import line_of, problem, read_yaml
 from evdiff.errors import EvdiffInputError, SweepSpecError
 
 PREFIXES = ("vehicle.", "controller.", "scenario.")
+
+# Chosen: a million 15-s runs take ~4 CPU-hours here (~15 ms each) and a few hundred MB of
+# results; a spec asking for more is likelier a typo (an extra zero, a samples: 1e12) than
+# intent. Raise it with max_runs= / --max-runs.
+MAX_RUNS = 1_000_000
 
 
 class _Model(BaseModel):
@@ -202,20 +221,24 @@ def _where(origin: str, root, loc) -> str:
     return f"{origin}, line {line}" if line else origin
 
 
-def load_spec(path: str | Path) -> "ResolvedSpec":
+def load_spec(path: str | Path, allow_import: bool = False, max_runs: int = MAX_RUNS) -> "ResolvedSpec":
     """Load and check a sweep spec file; errors (:class:`SweepSpecError`) name the file,
-    the field and its line."""
+    the field and its line. ``allow_import``: let ``module:Class`` controllers import
+    their module; ``max_runs``: the most runs the spec may make."""
     p = Path(path)
     if not p.is_file():
         raise SweepSpecError(f"{path}: no such sweep spec file")
     data, root = read_yaml(p, SweepSpecError)
     if isinstance(data, dict):
         data.setdefault("base_dir", str(p.parent.resolve()))
-    return resolve_spec(data, origin=str(p), root=root)
+    return resolve_spec(data, origin=str(p), root=root, allow_import=allow_import, max_runs=max_runs)
 
 
-def resolve_spec(data, origin: str = "<sweep spec>", root=None) -> "ResolvedSpec":
-    """Validate a mapping (or a :class:`SweepSpec`) into a :class:`ResolvedSpec`."""
+def resolve_spec(data, origin: str = "<sweep spec>", root=None, allow_import: bool = False,
+                 max_runs: int = MAX_RUNS) -> "ResolvedSpec":
+    """Validate a mapping (or a :class:`SweepSpec`) into a :class:`ResolvedSpec`: the one
+    path every spec takes, whose errors are :class:`SweepSpecError` naming the origin
+    (file) and the field."""
     if isinstance(data, SweepSpec):
         spec = data
     else:
@@ -232,7 +255,36 @@ def resolve_spec(data, origin: str = "<sweep spec>", root=None) -> "ResolvedSpec
                 field = ".".join(str(x) for x in loc) or "(top level)"
                 msgs.append(f"{_where(origin, root, loc)}: field '{field}': {problem(e)}")
             raise SweepSpecError("; ".join(dict.fromkeys(msgs))) from None
-    return ResolvedSpec(spec, origin=origin, root=root)
+    return ResolvedSpec(spec, origin=origin, root=root, allow_import=allow_import, max_runs=max_runs)
+
+
+def import_controller(name: str):
+    """The class ``"package.module:Class"`` names, checked to be a controller (a class with
+    ``reset`` and ``step``); a ValueError says what is wrong."""
+    import importlib
+
+    mod, _, attr = name.partition(":")
+    if not mod or not attr:
+        raise ValueError(f"'{name}' is not of the form 'package.module:Class'")
+    try:
+        obj = importlib.import_module(mod)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"cannot import '{name}': {type(exc).__name__}: {exc}") from None
+    if not (isinstance(obj, type) and callable(getattr(obj, "reset", None)) and callable(getattr(obj, "step", None))):
+        raise ValueError(f"'{name}' is not a controller: a controller is a class with 'reset' and 'step' methods")
+    return obj
+
+
+def _kind(v) -> str:
+    if isinstance(v, bool):
+        return "boolean"
+    if isinstance(v, (int, float, np.number)):
+        return "number"
+    if isinstance(v, str):
+        return "text"
+    return type(v).__name__
 
 
 # -- resolution -----------------------------------------------------------------------------
@@ -265,7 +317,8 @@ class ResolvedSpec:
     """A checked spec: the vehicle loaded, parameter names completed, and the runs it
     makes (:meth:`runs`). ``context`` is what every run shares (sent once per chunk)."""
 
-    def __init__(self, spec: SweepSpec, origin: str = "<sweep spec>", root=None):
+    def __init__(self, spec: SweepSpec, origin: str = "<sweep spec>", root=None, allow_import: bool = False,
+                 max_runs: int = MAX_RUNS):
         from evdiff.controllers.registry import names as controller_names
         from evdiff.parameters.vehicle import load_vehicle
         from evdiff.scenarios.scenario import Scenario, load_scenario
@@ -284,11 +337,20 @@ class ResolvedSpec:
         except EvdiffInputError as exc:
             fail(("vehicle",), str(exc))
 
-        # controllers: built-in names or importable "module:Class"
+        # controllers: built-in names or importable "module:Class" (with the caller's opt-in)
         for i, c in enumerate(spec.controllers):
             if c not in controller_names() and ":" not in c:
                 fail(("controllers", i), f"unknown controller '{c}' (built-in: {', '.join(controller_names())}; "
                                          f"or give a Python class as 'package.module:Class')")
+            if ":" in c:
+                if not allow_import:
+                    fail(("controllers", i), f"'{c}' would import and run the Python module "
+                                             f"'{c.partition(':')[0]}': allow it with --allow-import "
+                                             f"(allow_import=True in Python)")
+                try:
+                    import_controller(c)
+                except ValueError as exc:
+                    fail(("controllers", i), str(exc))
         if len(set(spec.controllers)) != len(spec.controllers):
             fail(("controllers",), "a controller is listed twice")
 
@@ -326,6 +388,15 @@ class ResolvedSpec:
                 if section == "monte_carlo" and key in spec.grid:
                     fail(loc, f"'{key}' is both on the grid and drawn by the Monte-Carlo")
                 self.columns[key] = canon
+        self._check_values(fail)
+        self.n_runs = spec.n_runs
+        if self.n_runs > max_runs:
+            sizes = [f"{len(spec.controllers)} controllers"] + [f"{len(v)} {k}" for k, v in spec.grid.items()]
+            if spec.monte_carlo:
+                sizes.append(f"{spec.monte_carlo.samples} samples")
+            fail(("grid",) if spec.grid else ("monte_carlo", "samples"),
+                 f"the spec makes {self.n_runs:.3g} runs ({' x '.join(sizes)}), more than the limit of "
+                 f"{max_runs} runs; raise it with --max-runs (max_runs= in Python) if you mean it")
         self.context = {
             "vehicle": self.vehicle.model_dump(mode="json"),
             "scenario": self.scenario.model_dump(mode="json"),
@@ -337,6 +408,43 @@ class ResolvedSpec:
                                  if not (k in ("sensors", "estimator") and v is None)}}
         self.context_id = _stable_hash(hashed)
         self.context["id"] = self.context_id
+
+    def _check_values(self, fail) -> None:
+        """Every value of fixed, grid and a choice distribution, before any run is made:
+        no grid value twice, and one kind (finite numbers, booleans or text) per column."""
+        spec = self.spec
+        by_column: dict[str, list] = {}  # column -> [(loc, value)]
+        for k, v in spec.fixed.items():
+            by_column.setdefault(self.columns[k], []).append((("fixed", k), v))
+        for k, vs in spec.grid.items():
+            seen = {}
+            for i, v in enumerate(vs):
+                key = json.dumps(_norm(v), sort_keys=True, default=repr)
+                if key in seen:
+                    fail(("grid", k, i), f"value {v!r} (index {i}) is the same as index {seen[key]}: "
+                                         f"a grid lists each value once")
+                seen[key] = i
+                by_column.setdefault(self.columns[k], []).append((("grid", k, i), v))
+        if spec.monte_carlo:
+            for k, d in spec.monte_carlo.parameters.items():
+                if d.dist == "choice":
+                    for i, v in enumerate(d.values):
+                        by_column.setdefault(self.columns[k], []).append((("monte_carlo", "parameters", k, "values", i), v))
+                else:
+                    by_column.setdefault(self.columns[k], []).append((("monte_carlo", "parameters", k), 0.0))
+        for col, items in by_column.items():
+            for loc, v in items:
+                if _kind(v) == "number" and not math.isfinite(float(v)):
+                    fail(loc, f"value {v!r} of '{col}' is not a finite number")
+            items = [(loc, v) for loc, v in items if v is not None]  # null (a default) goes with any kind
+            if not items:
+                continue
+            first_loc, first = items[0]
+            for loc, v in items[1:]:
+                if _kind(v) != _kind(first):
+                    where = f"index {loc[-1]}" if isinstance(loc[-1], int) else "a value"
+                    fail(loc, f"{where} of '{col}' is {_kind(v)} ({v!r}) while its other values are "
+                              f"{_kind(first)}s ({first!r} at {'.'.join(map(str, first_loc))})")
 
     def _controller_settings(self) -> set[str]:
         from evdiff.controllers.registry import make_controller, names
@@ -388,14 +496,18 @@ class ResolvedSpec:
 
     # -- runs -------------------------------------------------------------------------------
     def runs(self) -> list[dict]:
-        """All runs of the spec, in order: grid points (cross product, first key
-        slowest), then Monte-Carlo samples, then controllers (fastest). Each is a dict
-        ``{run_id, run_index, controller, sample, params: {column: value}}``."""
+        """All runs of the spec as a list (see :meth:`iter_runs`)."""
+        return list(self.iter_runs())
+
+    def iter_runs(self):
+        """The runs of the spec, one at a time, in order: grid points (cross product,
+        first key slowest), then Monte-Carlo samples, then controllers (fastest). Each
+        is a dict ``{run_id, run_index, controller, sample, params: {column: value}}``."""
         spec = self.spec
         fixed = {self.columns[k]: _plain(v) for k, v in spec.fixed.items()}
         gkeys = list(spec.grid)
         mc = spec.monte_carlo
-        runs = []
+        index = 0
         for point in itertools.product(*(spec.grid[k] for k in gkeys)):
             gparams = {self.columns[k]: _plain(v) for k, v in zip(gkeys, point)}
             samples = range(mc.samples) if mc else [None]
@@ -409,9 +521,9 @@ class ResolvedSpec:
                 for c in spec.controllers:
                     rid = _stable_hash({"context": self.context_id, "controller": c,
                                         "sample": s, "params": params})
-                    runs.append({"run_id": rid, "run_index": len(runs), "controller": c,
-                                 "sample": -1 if s is None else s, "params": params})
-        return runs
+                    yield {"run_id": rid, "run_index": index, "controller": c,
+                           "sample": -1 if s is None else s, "params": dict(params)}
+                    index += 1
 
     def column_types(self) -> dict[str, str]:
         """Parquet type of each parameter column: 'float', 'bool' or 'string'."""

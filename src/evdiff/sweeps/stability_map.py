@@ -6,7 +6,8 @@ stays stable and how large its side-slip error e_beta (E34) is.
     result.png, result.markdown, result.results   # the figure, the summary, the rows
 
 It is an ordinary sweep (:func:`stability_map_spec` builds its spec), so it runs on the
-same executors and resumes the same way.
+same executors and resumes the same way. Its runs are stored in ``out_dir/runs`` (a sweep
+folder: ``pandas.read_parquet(out_dir / "runs")``), the figure and summary in ``out_dir``.
 """
 
 from __future__ import annotations
@@ -16,8 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from evdiff.sweeps.spec import SweepSpec
+from evdiff.sweeps.executors import DEFAULT_DASK_TIMEOUT_S
+from evdiff.sweeps.spec import MAX_RUNS, SweepSpec
 from evdiff.sweeps.sweep import Sweep
+
+RUNS_FOLDER = "runs"
 
 DEFAULT_CONTROLLERS = ("equal-torque", "ackermann", "side-slip-pid")
 DEFAULT_SPEEDS = (10.0, 15.0, 20.0, 25.0)
@@ -171,13 +175,16 @@ def summary_markdown(df, title: str = "Stability map") -> str:
 def stability_map(out_dir, vehicle: str = "fsae-ev", controllers=DEFAULT_CONTROLLERS, scenario: str = "step",
                   speeds=DEFAULT_SPEEDS, amplitudes=DEFAULT_AMPLITUDES, duration_s: float | None = None,
                   executor="processes", workers: int | None = None, scheduler: str | None = None,
-                  progress: bool | None = None, chunk_size: int | None = None) -> StabilityMap:
-    """Run the map into ``out_dir`` (resumable) and write ``stability_map.png`` and
-    ``stability_map.md`` there."""
+                  progress: bool | None = None, chunk_size: int | None = None, allow_import: bool = False,
+                  max_runs: int = MAX_RUNS, timeout_s: float = DEFAULT_DASK_TIMEOUT_S) -> StabilityMap:
+    """Run the map into ``out_dir/runs`` (resumable) and write ``stability_map.png`` and
+    ``stability_map.md`` in ``out_dir``. ``allow_import``, ``max_runs``: as for
+    :class:`~evdiff.sweeps.sweep.Sweep`."""
     spec = stability_map_spec(vehicle, controllers, scenario, speeds, amplitudes, duration_s, chunk_size)
-    sweep = Sweep(spec)
-    df = sweep.run(out_dir, executor=executor, workers=workers, scheduler=scheduler, progress=progress)
+    sweep = Sweep(spec, allow_import=allow_import, max_runs=max_runs)
     out = Path(out_dir)
+    df = sweep.run(out / RUNS_FOLDER, executor=executor, workers=workers, scheduler=scheduler, progress=progress,
+                   timeout_s=timeout_s)
     title = f"Stability map: {sweep.resolved.vehicle.name}, {scenario} steer"
     png = plot_stability_map(df, out / "stability_map.png", title=title)
     md = out / "stability_map.md"

@@ -4,13 +4,23 @@ Layout of ``DIR``::
 
     DIR/part-000000-<token>.parquet   one row per run, appended as chunks finish
     DIR/part-000001-<token>.parquet
-    DIR/spec.json                     the last spec run into DIR (for reference)
+    DIR/_spec.json                    the last spec run into DIR (for reference)
+    DIR/_lock                         held by the sweep writing into DIR (see below)
+
+Every file that is not a part file starts with '_' or '.', the names Parquet readers
+(pyarrow's dataset discovery) skip, so ``pandas.read_parquet(DIR)`` reads the results.
 
 Each part file is written to a hidden temporary name in ``DIR`` (``.tmp-*``; Parquet
 readers skip names starting with '.' or '_'), flushed to disk and renamed over its final
 name with :func:`os.replace`, which is atomic: a reader, or a sweep killed at any moment,
 sees either the whole chunk or nothing of it. Resuming reads the ``run_id`` column of the
-part files and skips those runs. One sweep at a time may write into a ``DIR``.
+part files and skips those runs.
+
+One sweep at a time may write into a ``DIR``: :meth:`ResultStore.lock` takes an
+exclusive ``flock`` on ``DIR/_lock`` (the operating system drops it when the process
+ends, however it ends, so a killed sweep never leaves a stale lock); a second sweep into
+the same ``DIR`` is refused with :class:`StoreLockedError`. (Where ``fcntl`` does not
+exist, Windows, there is no lock.)
 
 Read the results with :func:`load_results` (or ``pandas.read_parquet(DIR)``).
 """
@@ -24,6 +34,20 @@ from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
+
+from evdiff.errors import EvdiffInputError
+
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - Windows: no lock
+    fcntl = None
+
+LOCK_NAME = "_lock"
+SPEC_NAME = "_spec.json"
+
+
+class StoreLockedError(EvdiffInputError):
+    """Another sweep is writing into the same results folder: names the folder and the lock."""
 
 _PA_TYPES = {"float": pa.float64(), "bool": pa.bool_(), "string": pa.string(), "int": pa.int64()}
 PART_GLOB = "part-*.parquet"
@@ -70,6 +94,32 @@ class ResultStore:
         if not self.dir.is_dir():
             raise NotADirectoryError(self.dir)
         self._next = self._count_parts()
+        self._lock_fh = None
+
+    def lock(self) -> None:
+        """Take the folder's lock, or raise :class:`StoreLockedError` (never waits)."""
+        if fcntl is None or self._lock_fh is not None:
+            return
+        path = self.dir / LOCK_NAME
+        fh = open(path, "a+")
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            fh.close()
+            raise StoreLockedError(f"{self.dir}: another sweep is writing into this folder (lock {path} held by "
+                                   f"{holder}); wait for it to finish or use another --out") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()}")
+        fh.flush()
+        self._lock_fh = fh
+
+    def unlock(self) -> None:
+        if self._lock_fh is not None:
+            self._lock_fh.close()  # closing the file drops the flock
+            self._lock_fh = None
 
     def part_files(self) -> list[Path]:
         return sorted(self.dir.glob(PART_GLOB))

@@ -13,6 +13,11 @@ Columns of the results, one row per run:
 - ``rk_steps``, ``wall_time_s`` (the run's own time in its worker) and ``error``
   (``"Type: message"`` if the run raised, else null; such a run has ``stable`` False,
   ``cause`` 'error' and null metrics).
+
+A run that kills its worker process (a crash, ``os._exit``, the out-of-memory killer) is
+found by running the chunks lost with the worker again, run by run, and last the runs
+still lost one at a time on their own: the one that kills its worker alone is stored as
+failed (``error`` "WorkerLost: ..."), every other run of those chunks is stored as usual.
 """
 
 from __future__ import annotations
@@ -23,10 +28,10 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from evdiff.sweeps.executors import Executor, make_executor
-from evdiff.sweeps.runner import BASE_COLUMNS, METRIC_COLUMNS, TAIL_COLUMNS, run_chunk
-from evdiff.sweeps.spec import ResolvedSpec, SweepSpec, load_spec, resolve_spec
-from evdiff.sweeps.store import ResultStore, load_results
+from evdiff.sweeps.executors import DEFAULT_DASK_TIMEOUT_S, Executor, WorkerLost, make_executor
+from evdiff.sweeps.runner import BASE_COLUMNS, METRIC_COLUMNS, TAIL_COLUMNS, failed_row, run_chunk
+from evdiff.sweeps.spec import MAX_RUNS, ResolvedSpec, SweepSpec, load_spec, resolve_spec
+from evdiff.sweeps.store import SPEC_NAME, ResultStore, load_results
 
 MAX_AUTO_CHUNK = 64
 
@@ -47,6 +52,7 @@ class SweepSummary:
     failed: int = 0           # run now, and raised (their rows carry the error)
     unstable: int = 0         # run now, and lost stability
     lost: int = 0             # in chunks the executor could not run (not stored; re-run to retry)
+    worker_lost: int = 0      # run now, and killed the worker process running them (stored as failed)
     chunks: int = 0
     chunk_size: int = 0
     elapsed_s: float = 0.0    # from the first chunk sent to the last stored
@@ -57,11 +63,16 @@ class SweepSummary:
     quarantined: list = field(default_factory=list)  # unreadable part files set aside (their runs re-run)
 
     @property
+    def succeeded(self) -> int:
+        """Runs of this call that produced metrics (stable or not)."""
+        return self.computed - self.failed
+
+    @property
     def runs_per_s(self) -> float:
         return self.computed / self.elapsed_s if self.elapsed_s > 0 else 0.0
 
     def as_dict(self) -> dict:
-        return {**asdict(self), "runs_per_s": self.runs_per_s}
+        return {**asdict(self), "runs_per_s": self.runs_per_s, "succeeded": self.succeeded}
 
 
 class Sweep:
@@ -69,22 +80,26 @@ class Sweep:
 
     ``spec``: a :class:`SweepSpec`, a mapping in the spec format, or the path of a YAML
     spec file (see :mod:`evdiff.sweeps.spec`).
+
+    ``allow_import``: let ``"module:Class"`` controllers import their module (it runs
+    that module's code); ``max_runs``: the most runs the spec may make
+    (:data:`~evdiff.sweeps.spec.MAX_RUNS`).
     """
 
-    def __init__(self, spec):
+    def __init__(self, spec, allow_import: bool = False, max_runs: int = MAX_RUNS):
         if isinstance(spec, ResolvedSpec):
             self.resolved = spec
         elif isinstance(spec, (str, Path)):
-            self.resolved = load_spec(spec)
+            self.resolved = load_spec(spec, allow_import=allow_import, max_runs=max_runs)
         else:
-            self.resolved = resolve_spec(spec)
+            self.resolved = resolve_spec(spec, allow_import=allow_import, max_runs=max_runs)
         self.spec: SweepSpec = self.resolved.spec
         self._runs: list[dict] | None = None
         self.summary: SweepSummary | None = None
 
     @classmethod
-    def from_file(cls, path) -> "Sweep":
-        return cls(load_spec(path))
+    def from_file(cls, path, allow_import: bool = False, max_runs: int = MAX_RUNS) -> "Sweep":
+        return cls(load_spec(path, allow_import=allow_import, max_runs=max_runs))
 
     @property
     def runs(self) -> list[dict]:
@@ -106,87 +121,145 @@ class Sweep:
 
     def run(self, out_dir, executor: str | Executor = "processes", workers: int | None = None,
             scheduler: str | None = None, progress: bool | None = None, chunk_size: int | None = None,
-            on_chunk=None, console=None, durable: bool = False):
+            on_chunk=None, console=None, durable: bool = False, timeout_s: float = DEFAULT_DASK_TIMEOUT_S):
         """Run the runs ``out_dir`` does not hold yet and return this spec's results
         (one row per run, in spec order) as a pandas DataFrame.
 
         ``executor``: 'processes' (default), 'dask' (a LocalCluster on 127.0.0.1 of
-        ``workers`` processes, or the scheduler at ``scheduler``), 'serial', or an
-        :class:`~evdiff.sweeps.executors.Executor` (left open for reuse).
+        ``workers`` processes, or the scheduler at ``scheduler``, reached within
+        ``timeout_s``), 'serial', or an :class:`~evdiff.sweeps.executors.Executor` (left
+        open for reuse).
         ``progress``: a rich progress bar on stderr (default: when stderr is a terminal).
         ``on_chunk(info)``: called after each stored chunk (info: chunk, rows, path,
         computed, to_run). ``durable``: fsync each part file (see
         :class:`~evdiff.sweeps.store.ResultStore`).
 
-        The call's :class:`SweepSummary` is left in :attr:`summary`. Ctrl-C (or any
-        exception) stops it after cancelling the chunks not started; what was stored
-        stays, and the same call resumes. From a script, call it under
-        ``if __name__ == "__main__":`` (see :mod:`evdiff.sweeps.executors`).
+        ``out_dir`` is locked while the call runs: a second sweep into it raises
+        :class:`~evdiff.sweeps.store.StoreLockedError`. The call's :class:`SweepSummary`
+        is left in :attr:`summary`. Ctrl-C (or any exception) stops it after cancelling
+        the chunks not started; what was stored stays, and the same call resumes. From a
+        script, call it under ``if __name__ == "__main__":`` (see
+        :mod:`evdiff.sweeps.executors`).
         """
         t_start = time.perf_counter()
         store = ResultStore(out_dir, self.columns(), durable=durable)
+        store.lock()
+        try:
+            self._run_locked(store, executor, workers, scheduler, progress, chunk_size, on_chunk, console,
+                             timeout_s)
+        finally:
+            store.unlock()
+        self.summary.wall_s = time.perf_counter() - t_start
+        return self.results(out_dir)
+
+    def _run_locked(self, store, executor, workers, scheduler, progress, chunk_size, on_chunk, console, timeout_s):
         store.clean_temporaries()
         done = store.done_ids()
-        runs = self.runs
-        todo = [r for r in runs if r["run_id"] not in done]
-        summary = SweepSummary(total=len(runs), skipped=len(runs) - len(todo), out_dir=str(store.dir),
+        total = self.resolved.n_runs
+        n_todo = sum(1 for r in self.resolved.iter_runs() if r["run_id"] not in done)
+        summary = SweepSummary(total=total, skipped=total - n_todo, out_dir=str(store.dir),
                                quarantined=[str(p) for p in store.quarantined])
         self.summary = summary
-        store.write_json("spec.json", {"origin": self.resolved.origin,
-                                       "spec": self.spec.model_dump(mode="json"),
-                                       "context_id": self.resolved.context_id, "n_runs": len(runs)})
-        ex = make_executor(executor, workers=workers, scheduler=scheduler)
+        store.write_json(SPEC_NAME, {"origin": self.resolved.origin, "spec": self.spec.model_dump(mode="json"),
+                                     "context_id": self.resolved.context_id, "n_runs": total})
+        if not n_todo:
+            return
+        ex = make_executor(executor, workers=workers, scheduler=scheduler, timeout_s=timeout_s)
         own = not isinstance(executor, Executor)
         if progress is None:
             progress = sys.stderr.isatty()
+        ctx = self.resolved.context
         try:
-            if todo:
-                ex.start()
-                summary.executor = ex.describe()
-                n_workers = ex.workers or 1
-                size = chunk_size or self.spec.chunk_size or auto_chunk_size(len(todo), n_workers)
-                summary.chunk_size = size
-                chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
-                ctx = self.resolved.context
-                tasks = {i: (ctx, c) for i, c in enumerate(chunks)}
-                t0 = time.perf_counter()
-                bar = _ProgressBar(len(todo), summary.skipped, self.spec.name, progress, console)
-                try:
-                    with bar:
-                        for key, res in ex.run_tasks(run_chunk, tasks):
-                            if isinstance(res, BaseException):
-                                summary.lost += len(chunks[key])
-                                summary.chunk_errors.append(f"{type(res).__name__}: {res}")
-                                bar.advance(len(chunks[key]), failed=len(chunks[key]))
+            ex.start()
+            summary.executor = ex.describe()
+            size = chunk_size or self.spec.chunk_size or auto_chunk_size(n_todo, ex.workers or 1)
+            summary.chunk_size = size
+            todo = (r for r in self.resolved.iter_runs() if r["run_id"] not in done)
+            t0 = time.perf_counter()
+            bar = _ProgressBar(n_todo, summary.skipped, self.spec.name, progress, console)
+
+            def store_rows(key, rows):
+                path = store.append(rows)
+                summary.chunks += 1
+                summary.computed += len(rows)
+                nfail = sum(1 for r in rows if r.get("error"))
+                summary.failed += nfail
+                summary.unstable += sum(1 for r in rows if r.get("stable") is False and not r.get("error"))
+                summary.elapsed_s = time.perf_counter() - t0
+                bar.advance(len(rows), failed=nfail)
+                if on_chunk is not None:
+                    on_chunk({"chunk": key, "rows": rows, "path": path, "computed": summary.computed,
+                              "to_run": n_todo})
+
+            def run_pass(chunks, lost_runs):
+                """Run the chunks; those lost with a worker go to lost_runs; True if any came back."""
+                held = {}
+                any_back = False
+
+                def tasks():
+                    for key, chunk in chunks:
+                        held[key] = chunk
+                        yield key, (ctx, chunk)
+
+                for key, res in ex.run_tasks(run_chunk, tasks()):
+                    chunk = held.pop(key)
+                    if isinstance(res, WorkerLost):
+                        lost_runs.extend((run, str(res)) for run in chunk)
+                    elif isinstance(res, BaseException):
+                        summary.lost += len(chunk)
+                        summary.chunk_errors.append(f"{type(res).__name__}: {res}")
+                        bar.advance(len(chunk), failed=len(chunk))
+                    else:
+                        any_back = True
+                        store_rows(key, res)
+                return any_back
+
+            try:
+                with bar:
+                    lost: list = []
+                    run_pass(enumerate(_chunks(todo, size)), lost)
+                    if lost:  # again, run by run: the runs that did not kill a worker come back
+                        suspects: list = []
+                        back = run_pass(((f"single-{i}", [r]) for i, (r, _) in enumerate(lost)), suspects)
+                        # last, each on its own (a pool that breaks loses every run in flight with it)
+                        alone_fails = 0
+                        for i, (run, why) in enumerate(suspects):
+                            if not back and alone_fails >= 3:  # nothing comes back: the executor, not the runs
+                                summary.lost += 1
+                                summary.chunk_errors.append(f"WorkerLost: {why}")
+                                bar.advance(1, failed=1)
                                 continue
-                            path = store.append(res)
-                            summary.chunks += 1
-                            summary.computed += len(res)
-                            nfail = sum(1 for r in res if r.get("error"))
-                            summary.failed += nfail
-                            summary.unstable += sum(1 for r in res if r.get("stable") is False and not r.get("error"))
-                            summary.elapsed_s = time.perf_counter() - t0
-                            bar.advance(len(res), failed=nfail)
-                            if on_chunk is not None:
-                                on_chunk({"chunk": key, "rows": res, "path": path,
-                                          "computed": summary.computed, "to_run": len(todo)})
-                finally:
-                    summary.elapsed_s = time.perf_counter() - t0
+                            again: list = []
+                            back = run_pass([(f"alone-{i}", [run])], again) or back
+                            if again:
+                                alone_fails += 1
+                                summary.worker_lost += 1
+                                store_rows(f"alone-{i}", [failed_row(run, f"WorkerLost: the worker process died "
+                                                                          f"running this run ({again[0][1]})")])
+            finally:
+                summary.elapsed_s = time.perf_counter() - t0
         finally:
             if own:
                 ex.close()
-        summary.wall_s = time.perf_counter() - t_start
-        return self.results(out_dir)
 
     def results(self, out_dir):
         """This spec's rows in ``out_dir`` (run_index renumbered to the spec's order)."""
         df = load_results(out_dir)
         if df.empty:
             return df
-        index = {r["run_id"]: r["run_index"] for r in self.runs}
+        index = {r["run_id"]: r["run_index"] for r in self.resolved.iter_runs()}
         df = df[df["run_id"].isin(index)].drop_duplicates("run_id", keep="last").copy()
         df["run_index"] = df["run_id"].map(index).astype("int64")
         return df.sort_values("run_index").reset_index(drop=True)
+
+
+def _chunks(runs, size: int):
+    """Lists of up to ``size`` runs from the iterable ``runs``, read lazily."""
+    import itertools
+
+    it = iter(runs)
+    while chunk := list(itertools.islice(it, size)):
+        yield chunk
 
 
 class _ProgressBar:
