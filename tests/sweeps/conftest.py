@@ -2,8 +2,16 @@
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import pytest
 import yaml
+
+# the test controllers (sweep_test_controllers:Class) are imported by name, here and in the
+# worker processes (the forkserver takes this process's sys.path)
+if str(Path(__file__).parent) not in sys.path:
+    sys.path.insert(0, str(Path(__file__).parent))
 
 
 def tiny_spec(**extra) -> dict:

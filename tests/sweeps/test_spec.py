@@ -98,6 +98,17 @@ SPEC_HEAD = "vehicle: fsae-ev\ncontrollers: [side-slip-pid]\nscenario: step-0.1\
      "monte_carlo.parameters.vehicle.chassis.mass_kg", 8, "smaller than high"),
     ("chunk_sise: 4\n", "chunk_sise", 4, "unknown key"),
     ("simulation: {method: rk3}\n", "simulation.method", 4, "rk2"),
+    # grid values are checked before any run is made: no value twice, one kind per column, finite
+    ("grid:\n  scenario.speed_mps: [15.0, 15, 20.0]\n", "grid.scenario.speed_mps.1", 5, "same as index 0"),
+    ("grid:\n  scenario.speed_mps: [15.0, fast, 20.0]\n", "grid.scenario.speed_mps.1", 5, "is text ('fast')"),
+    ("grid:\n  controller.side_slip.kp: [0.1, .nan]\n", "grid.controller.side_slip.kp.1", 5, "not a finite number"),
+    ("fixed:\n  vehicle.chassis.mass_kg: .inf\n", "fixed.vehicle.chassis.mass_kg", 5, "not a finite number"),
+    # the runs are counted before any is made, and refused above the limit
+    ("grid:\n" + "".join(f"  {k}: [{', '.join(str(0.01 * (i + 1)) for i in range(1000))}]\n" for k in
+     ("scenario.amplitude_rad", "scenario.speed_mps", "scenario.onset_s", "vehicle.chassis.mass_kg",
+      "controller.side_slip.kp")), "grid", 4, "1e+15 runs"),
+    ("monte_carlo:\n  samples: 1.0e+12\n  seed: 1\n  parameters:\n    vehicle.chassis.mass_kg: {dist: uniform, low: 300, high: 320}\n",
+     "monte_carlo.samples", 5, "more than the limit of 1000000 runs"),
 ])
 def test_errors_name_file_field_and_line(write_spec, body, field, line, words):
     msg = _error(write_spec, SPEC_HEAD + body)
@@ -154,3 +165,31 @@ def test_tyre_scaling_factors_in_fixed_grid_and_monte_carlo(tiny_spec):
 def test_one_factor_in_two_spellings_is_refused(tiny_spec):
     with pytest.raises(SweepSpecError, match="names the same parameter"):
         resolve_spec(tiny_spec(fixed={"vehicle.tyre.scaling.lky": 0.9}, grid={"vehicle.tyre.scaling.LKY": [1.2]}))
+
+
+def test_imported_controllers_need_the_opt_in_and_must_be_controllers(tiny_spec, write_spec):
+    """A spec naming module:Class runs that module's code: refused without allow_import,
+    and with it the object must still be a controller class (reset and step)."""
+    msg = _error(write_spec, "vehicle: fsae-ev\ncontrollers: ['subprocess:getoutput']\n")
+    assert "line 2" in msg and "field 'controllers.0'" in msg and "--allow-import" in msg, msg
+    spec = tiny_spec(controllers=["sweep_test_controllers:KillsItsWorker"], grid={"controller.kill": [False]})
+    with pytest.raises(SweepSpecError, match="allow_import=True"):
+        resolve_spec(spec)
+    assert resolve_spec(spec, allow_import=True).n_runs == 1
+    for name, words in [("sweep_test_controllers:not_a_controller", "is not a controller"),
+                        ("subprocess:getoutput", "is not a controller"),
+                        ("no_such_module_xyz:Thing", "cannot import")]:
+        with pytest.raises(SweepSpecError, match=words) as err:
+            resolve_spec(tiny_spec(controllers=[name]), allow_import=True)
+        assert "field 'controllers.0'" in str(err.value)
+
+
+def test_the_run_limit_counts_before_generating_and_can_be_raised(tiny_spec):
+    """4 runs pass the default limit, are refused under max_runs=3 (the message gives
+    the count and the limit), and the runs come one at a time from iter_runs."""
+    spec = tiny_spec()
+    with pytest.raises(SweepSpecError, match="makes 4 runs .* limit of 3 runs"):
+        resolve_spec(spec, max_runs=3)
+    rs = resolve_spec(spec, max_runs=4)
+    it = rs.iter_runs()
+    assert next(it)["run_index"] == 0 and rs.n_runs == 4 == len(rs.runs())
