@@ -57,3 +57,18 @@ def test_local_cluster_workers_keep_glibc_memory_defaults(cluster):
     with Client(cluster, set_as_default=False) as client:
         seen = client.run(_malloc_trim_threshold)
     assert len(seen) == 2 and all(v is None for v in seen.values())
+
+
+def test_a_run_that_kills_its_dask_worker_is_stored_as_failed(tiny_spec, tmp_path, cluster):
+    """In one chunk, a healthy run and one that SIGKILLs its Dask worker: the healthy one
+    is stored with its metrics, the other as failed (WorkerLost, from Dask's
+    KilledWorker), and the cluster's nanny brings the worker back."""
+    spec = tiny_spec(controllers=["sweep_test_controllers:KillsItsWorker"], chunk_size=2,
+                     grid={"controller.kill": [False, True]})
+    sw = Sweep(spec, allow_import=True)
+    with DaskExecutor(address=cluster.scheduler_address) as ex:
+        df = sw.run(tmp_path / "dask", executor=ex).set_index("controller.kill")
+    assert sw.summary.worker_lost == 1 and sw.summary.computed == 2 and sw.summary.lost == 0
+    assert df.loc[True, "error"].startswith("WorkerLost") and "KilledWorker" in df.loc[True, "error"]
+    assert df["error"].isna().loc[False]
+    assert df.loc[False, "e_beta"] > 0

@@ -221,7 +221,11 @@ class ProcessExecutor(Executor):
 # fresh mmap, ~1800 page faults, each time: the runs took ~6-10 % longer than in a local
 # process pool. ``None`` unsets the variable (Dask's documented way to drop an entry). A
 # cluster at --scheduler keeps its own configuration.
-LOCAL_CLUSTER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+# allowed-failures 0 (Dask: 3): on one machine a worker that dies running a task was killed
+# by that task (a crash, os._exit, memory), so running it again only kills more workers; the
+# sweep itself retries the runs of a lost chunk one by one (see evdiff.sweeps.sweep).
+LOCAL_CLUSTER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                        "distributed.scheduler.allowed-failures": 0}
 
 
 def local_cluster(n_workers: int):
