@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from evdiff.sweeps.executors import DEFAULT_DASK_TIMEOUT_S
-from evdiff.sweeps.spec import MAX_RUNS, SweepSpec
+from evdiff.sweeps.spec import MAX_RUNS, SweepSpec, resolve_spec
 from evdiff.sweeps.sweep import Sweep
 
 RUNS_FOLDER = "runs"
@@ -181,7 +181,8 @@ def stability_map(out_dir, vehicle: str = "fsae-ev", controllers=DEFAULT_CONTROL
     ``stability_map.md`` in ``out_dir``. ``allow_import``, ``max_runs``: as for
     :class:`~evdiff.sweeps.sweep.Sweep`."""
     spec = stability_map_spec(vehicle, controllers, scenario, speeds, amplitudes, duration_s, chunk_size)
-    sweep = Sweep(spec, allow_import=allow_import, max_runs=max_runs)
+    origin = f"stability map (--speeds: grid.{SPEED}, --amplitudes: grid.{AMP})"
+    sweep = Sweep(resolve_spec(spec, origin=origin, allow_import=allow_import, max_runs=max_runs))
     out = Path(out_dir)
     df = sweep.run(out / RUNS_FOLDER, executor=executor, workers=workers, scheduler=scheduler, progress=progress,
                    timeout_s=timeout_s)

@@ -144,6 +144,19 @@ class ResultStore:
                 pass
         return n
 
+    def migrate_legacy_spec(self) -> None:
+        """Rename the ``spec.json`` of a folder written before the spec became
+        ``_spec.json`` (it kept ``pandas.read_parquet(DIR)`` from reading the folder);
+        only a file that is a sweep's spec record (it holds a ``context_id``) is renamed."""
+        old = self.dir / "spec.json"
+        if old.is_file() and not (self.dir / SPEC_NAME).exists() and self.part_files():
+            try:
+                record = json.loads(old.read_text())
+            except (OSError, ValueError, UnicodeDecodeError):
+                return
+            if isinstance(record, dict) and "context_id" in record:
+                os.replace(old, self.dir / SPEC_NAME)
+
     def done_ids(self) -> set[str]:
         """Run ids already stored. A part file that cannot be read (only an operating-
         system crash or power cut between its write and the disk can leave one, see

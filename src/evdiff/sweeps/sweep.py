@@ -154,6 +154,7 @@ class Sweep:
 
     def _run_locked(self, store, executor, workers, scheduler, progress, chunk_size, on_chunk, console, timeout_s):
         store.clean_temporaries()
+        store.migrate_legacy_spec()
         done = store.done_ids()
         total = self.resolved.n_runs
         n_todo = sum(1 for r in self.resolved.iter_runs() if r["run_id"] not in done)
