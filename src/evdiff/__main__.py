@@ -1,0 +1,5 @@
+"""`python -m evdiff ...`: the same as the `evdiff` command."""
+
+from evdiff.cli import main
+
+main()
