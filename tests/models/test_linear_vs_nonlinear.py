@@ -52,3 +52,17 @@ def test_camber_thrust_shows_in_both_models(fsae):
     d_nl = _gains(v2)[0] - _gains(v1)[0]
     assert abs(d_lin) > 1e-3
     assert d_nl == pytest.approx(d_lin, rel=0.05)
+
+
+def test_steady_load_transfer_agrees_with_the_linear_model(fsae):
+    """Both models split the lateral load transfer between the axles from the same free body
+    (docs/model.md E10b-E10c): at a small steer their steady transfer per axle agrees (the
+    run without rolling resistance, where the gains agree to 0.5 %)."""
+    v = fsae.replace(**{"wheels.rolling_resistance_arm_m": 0.0, "steering.mode": "single"})
+    lin = LinearModel.from_vehicle(v, 15.0)
+    f = simulate(v, "equal-torque", step(DELTA, speed_mps=15.0, duration_s=8.0))
+    d_front = (f["fz_fr_N"][-1] - f["fz_fl_N"][-1]) / 2 / DELTA
+    d_rear = (f["fz_rr_N"][-1] - f["fz_rl_N"][-1]) / 2 / DELTA
+    lin_front, lin_rear = lin.load_transfer_per_delta
+    assert d_front == pytest.approx(lin_front, rel=0.01)
+    assert d_rear == pytest.approx(lin_rear, rel=0.01)

@@ -84,6 +84,19 @@ class LinearModel:
         R of E21 (dT = R dFx).
     speed_mps
         Forward speed v_x (> 0).
+    roll_stiffness_front_fraction
+        k_f / k: the share of the roll spring moment the front axle passes to its wheels.
+    transfer_per_ay_front_kgm, transfer_per_ay_rear_kgm
+        K_f, K_r: the axle's load-transfer moment per m/s^2 of ay that does not pass the
+        springs (the sprung force at the roll centre and the unsprung mass's own, E10c):
+        m_s (lr_s/l) e_f + m_uf h_f and m_s (lf_s/l) e_r + m_ur h_r (kg m).
+    spin_inertia_front_kgm2, spin_inertia_rear_kgm2
+        J of one wheel (with its share of rotor): its gyroscopic moment r J w with
+        w = vx / R adds to its axle's lateral transfer (E10c).
+    rolling_resistance_arm_m
+        a of the rolling resistance torque a N: under lateral load transfer the outer
+        wheels roll with more resistance, a yaw moment -(a/R) sum_axles dN d (E15a).
+    The last six default to values that leave them out (from_parameters).
     """
 
     mass_kg: float
@@ -106,6 +119,12 @@ class LinearModel:
     gravity_roll_stiffness_Nm_per_rad: float
     wheel_radius_m: float
     speed_mps: float
+    roll_stiffness_front_fraction: float = 0.5
+    transfer_per_ay_front_kgm: float = 0.0
+    transfer_per_ay_rear_kgm: float = 0.0
+    spin_inertia_front_kgm2: float = 0.0
+    spin_inertia_rear_kgm2: float = 0.0
+    rolling_resistance_arm_m: float = 0.0
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -144,6 +163,12 @@ class LinearModel:
         roll_steer_front: float = 0.0,
         roll_steer_rear: float = 0.0,
         gravity_roll_stiffness_Nm_per_rad: float = 0.0,
+        roll_stiffness_front_fraction: float = 0.5,
+        transfer_per_ay_front_kgm: float = 0.0,
+        transfer_per_ay_rear_kgm: float = 0.0,
+        spin_inertia_front_kgm2: float = 0.0,
+        spin_inertia_rear_kgm2: float = 0.0,
+        rolling_resistance_arm_m: float = 0.0,
     ) -> "LinearModel":
         """A model from plain numbers (SI, per-tyre tyre values; see the class docstring).
         Camber thrust, roll steer and the gravity term default to 0 (docs/linear-model.md section 6, case A)."""
@@ -160,6 +185,12 @@ class LinearModel:
             roll_damping_Nms_per_rad=float(roll_damping_Nms_per_rad),
             gravity_roll_stiffness_Nm_per_rad=float(gravity_roll_stiffness_Nm_per_rad),
             wheel_radius_m=float(wheel_radius_m), speed_mps=float(speed_mps),
+            roll_stiffness_front_fraction=float(roll_stiffness_front_fraction),
+            transfer_per_ay_front_kgm=float(transfer_per_ay_front_kgm),
+            transfer_per_ay_rear_kgm=float(transfer_per_ay_rear_kgm),
+            spin_inertia_front_kgm2=float(spin_inertia_front_kgm2),
+            spin_inertia_rear_kgm2=float(spin_inertia_rear_kgm2),
+            rolling_resistance_arm_m=float(rolling_resistance_arm_m),
         )
 
     @classmethod
@@ -212,7 +243,9 @@ class LinearModel:
         """
         # evdiff.models.vehicle holds the geometry helpers the nonlinear model uses; it is
         # imported here because it also pulls in the compiled tyre kernels.
-        from evdiff.models.vehicle import roll_lever_arms, sprung_height_above_roll_axis, static_loads
+        from evdiff.models.vehicle import (
+            axle_transfer_per_ay, roll_lever_arms, sprung_height_above_roll_axis, static_loads,
+        )
 
         c, s = vehicle.chassis, vehicle.suspension
         loads = static_loads(vehicle)  # wheels 1..4; symmetric: FL = FR, RR = RL
@@ -247,6 +280,7 @@ class LinearModel:
         grav = s.gravity_roll_moment if gravity_roll is None else gravity_roll
         grav_k = c.sprung_mass_kg * G * sprung_height_above_roll_axis(vehicle) if grav else 0.0
         h_f, h_r = roll_lever_arms(vehicle)
+        k_f, k_r = axle_transfer_per_ay(vehicle)
         return cls.from_parameters(
             mass_kg=c.mass_kg, yaw_inertia_kgm2=c.yaw_inertia_kgm2, roll_inertia_kgm2=c.roll_inertia_kgm2,
             lf_m=c.lf_m, lr_m=c.lr_m, track_front_m=c.track_front_m, track_rear_m=c.track_rear_m,
@@ -258,6 +292,8 @@ class LinearModel:
             roll_damping_Nms_per_rad=s.roll_damping_Nms_per_rad,
             gravity_roll_stiffness_Nm_per_rad=grav_k,
             wheel_radius_m=vehicle.wheels.radius_m, speed_mps=speed_mps,
+            roll_stiffness_front_fraction=s.roll_stiffness_front_fraction,
+            transfer_per_ay_front_kgm=k_f, transfer_per_ay_rear_kgm=k_r,
         )
 
     def with_speed(self, speed_mps: float) -> "LinearModel":
@@ -379,6 +415,26 @@ class LinearModel:
         ay = vx r, i.e. 1/(vx r_per_delta) - l/vx^2. > 0 understeer."""
         vx = self.speed_mps
         return 1.0 / (vx * self.yaw_rate_per_delta) - self.wheelbase_m / vx**2
+
+    def load_transfer(self, r: float, phi: float, ay: float) -> tuple[float, float]:
+        """(dN_f, dN_r): the lateral load transfer of each axle (N, the right wheel gains it,
+        E10c) at yaw rate ``r``, roll ``phi`` and lateral acceleration ``ay``, without roll
+        rate (steady state: the dampers pass nothing)."""
+        vx, rw = self.speed_mps, self.wheel_radius_m
+        k_f = self.roll_stiffness_Nm_per_rad * self.roll_stiffness_front_fraction
+        k_r = self.roll_stiffness_Nm_per_rad - k_f
+        gyro_f = 2.0 * self.spin_inertia_front_kgm2 * vx / rw * r
+        gyro_r = 2.0 * self.spin_inertia_rear_kgm2 * vx / rw * r
+        t_f = k_f * phi + self.transfer_per_ay_front_kgm * ay + gyro_f
+        t_r = k_r * phi + self.transfer_per_ay_rear_kgm * ay + gyro_r
+        return t_f / self.track_front_m, t_r / self.track_rear_m
+
+    @property
+    def load_transfer_per_delta(self) -> tuple[float, float]:
+        """Steady lateral load transfer (dN_f, dN_r) per rad of steer (N/rad), with
+        ay = vx r (steady state)."""
+        r, phi = self.yaw_rate_per_delta, self.roll_per_delta
+        return self.load_transfer(r, phi, self.speed_mps * r)
 
     def steady_state(self, delta: float, dFx: float = 0.0) -> dict[str, float]:
         """Steady (beta, yaw_rate, roll) for constant steer ``delta`` (rad) and force

@@ -237,15 +237,23 @@ def _make_outputs(road_varies: bool):
         phi, p = x[S_PHI], x[S_P]
         ax_l, ay_l = x[S_AX], x[S_AY]
 
-        # --- normal loads with longitudinal and lateral transfer (E10) ---
+        # --- normal loads with longitudinal and lateral transfer (E10a-E10e) ---
         # The unsprung masses see the lateral acceleration of the mass centre (ayf = ayr = ay:
         # the yaw-acceleration parts lf r', -lr r' are left out; they vanish in steady state).
-        nf = m / (2.0 * l) * (G * lr - h * ax_l)
+        nf = m / (2.0 * l) * (G * lr - h * ax_l)  # E10a
         nr = m / (2.0 * l) * (G * lf + h * ax_l)
-        dnf = (vp[V_KF] * phi + vp[V_CF] * p + vp[V_MS] * ay_l * vp[V_EF] * lr / l
-               + vp[V_MUF] * ay_l * vp[V_HUF]) / df
-        dnr = (vp[V_KR] * phi + vp[V_CR] * p + vp[V_MS] * ay_l * vp[V_ER] * lf / l
-               + vp[V_MUR] * ay_l * vp[V_HUR]) / dr
+        # E10b: the sprung mass's lateral force reaches each axle through its roll centre, in
+        # the share of the sprung mass the axle carries (lr_s / l to the front)
+        ms = vp[V_MS]
+        lr_s = (m * lr - vp[V_MUF] * l) / ms
+        sprung_f = ms * ay_l * lr_s / l
+        sprung_r = ms * ay_l - sprung_f
+        # E10c: each axle's transfer moment: its roll spring and damper, the sprung force at
+        # its roll centre, its unsprung mass's own inertial force at its height
+        tf = (vp[V_KF] * phi + vp[V_CF] * p + sprung_f * vp[V_EF] + vp[V_MUF] * ay_l * vp[V_HUF])
+        tr = (vp[V_KR] * phi + vp[V_CR] * p + sprung_r * vp[V_ER] + vp[V_MUR] * ay_l * vp[V_HUR])
+        dnf = tf / df
+        dnr = tr / dr
         # a lifted wheel carries no load (never a negative one)
         aux[A_FZ + 0] = max(nf - dnf, 0.0)
         aux[A_FZ + 1] = max(nf + dnf, 0.0)
@@ -272,12 +280,10 @@ def _make_outputs(road_varies: bool):
             if i < 2:
                 xi = lf
                 yi = 0.5 * df if i == 0 else -0.5 * df
-                lever = h - vp[V_EF]  # -z_i of E3c: CG height above the front roll centre
                 gamma = vp[V_CGF] * phi
             else:
                 xi = -lr
                 yi = -0.5 * dr if i == 2 else 0.5 * dr
-                lever = h - vp[V_ER]
                 gamma = vp[V_CGR] * phi
             di = aux[A_DELTA + i]
             if di == 0.0:  # unsteered wheel: skip two transcendentals, same numbers
@@ -319,8 +325,10 @@ def _make_outputs(road_varies: bool):
             sum_fx += fxb
             sum_fy += fyb
             mz += xi * fyb - yi * fxb  # E3d
-            mx += lever * fyb          # E3c
 
+        # E3c: the sprung mass's inertial force m_s ay acts at h_s above the roll axis; the
+        # forces at the roll centres have no moment about it (ay = sum Fy / m, this instant's)
+        mx += ms * vp[V_HS] * sum_fy / m
         # roll spring, damper (E4) and the sprung weight's moment when it moves sideways
         mx += -(vp[V_KF] + vp[V_KR]) * phi - (vp[V_CF] + vp[V_CR]) * p
         mx += vp[V_GRAV] * vp[V_MS] * G * vp[V_HS] * math.sin(phi)
@@ -775,21 +783,39 @@ def motor_torque_limits(vehicle, motor: str, omega) -> np.ndarray:
 
 
 def sprung_height_above_roll_axis(vehicle) -> float:
-    """h_s: height of the sprung-mass CG above the roll axis at the CG station (m); the
-    arm of the gravity roll moment m_s g h_s sin(phi)."""
+    """h_s: height of the sprung-mass CG above the roll axis at the sprung CG's station (m,
+    docs/model.md section 3.5, E10d): the lever of the sprung mass's inertial force m_s ay
+    and of its weight m_s g sin(phi) about the roll axis. Negative if the roll axis is above
+    the sprung CG (the body then leans into the turn)."""
     c, s = vehicle.chassis, vehicle.suspension
     l = c.wheelbase_m
-    h_s = (c.mass_kg * c.cg_height_m - c.unsprung_mass_front_kg * c.unsprung_cg_height_front_m
-           - c.unsprung_mass_rear_kg * c.unsprung_cg_height_rear_m) / c.sprung_mass_kg
-    e_cg = s.roll_centre_height_front_m * c.lr_m / l + s.roll_centre_height_rear_m * c.lf_m / l
-    return max(h_s - e_cg, 0.0)
+    h_ms = (c.mass_kg * c.cg_height_m - c.unsprung_mass_front_kg * c.unsprung_cg_height_front_m
+            - c.unsprung_mass_rear_kg * c.unsprung_cg_height_rear_m) / c.sprung_mass_kg
+    lr_s = (c.mass_kg * c.lr_m - c.unsprung_mass_front_kg * l) / c.sprung_mass_kg  # sprung CG to rear axle
+    e_s = (s.roll_centre_height_front_m * lr_s + s.roll_centre_height_rear_m * (l - lr_s)) / l
+    return h_ms - e_s
+
+
+def axle_transfer_per_ay(vehicle) -> tuple[float, float]:
+    """(front, rear) load-transfer moment of each axle per m/s^2 of ay that does not pass the
+    roll springs (kg m, E10b-E10c): the sprung mass's share m_s lr_s / l (front) or
+    m_s lf_s / l (rear) at the roll centre, plus the unsprung mass at its height."""
+    c, s = vehicle.chassis, vehicle.suspension
+    l = c.wheelbase_m
+    lr_s = (c.mass_kg * c.lr_m - c.unsprung_mass_front_kg * l) / c.sprung_mass_kg
+    share_f = c.sprung_mass_kg * lr_s / l
+    share_r = c.sprung_mass_kg - share_f
+    return (share_f * s.roll_centre_height_front_m + c.unsprung_mass_front_kg * c.unsprung_cg_height_front_m,
+            share_r * s.roll_centre_height_rear_m + c.unsprung_mass_rear_kg * c.unsprung_cg_height_rear_m)
 
 
 def roll_lever_arms(vehicle) -> tuple[float, float]:
-    """(front, rear) lever of the lateral tyre forces about the roll axis, -z_i of E3c:
-    CG height minus the roll-centre height of the axle (m)."""
-    c, s = vehicle.chassis, vehicle.suspension
-    return c.cg_height_m - s.roll_centre_height_front_m, c.cg_height_m - s.roll_centre_height_rear_m
+    """(front, rear) lever of the lateral tyre forces in the roll equation E3c (m): the roll
+    moment is m_s h_s ay = (m_s h_s / m) sum Fy, so every tyre force has the lever
+    m_s h_s / m (docs/model.md section 3.7); the forces at the roll centres add none."""
+    c = vehicle.chassis
+    lever = c.sprung_mass_kg * sprung_height_above_roll_axis(vehicle) / c.mass_kg
+    return lever, lever
 
 
 def static_loads(vehicle) -> np.ndarray:
