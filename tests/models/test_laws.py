@@ -46,3 +46,28 @@ def test_lateral_load_transfer_balances_the_overturning_moment(fsae, roll_centre
     m_over = overturning_moment(car, sol)
     assert m_over > 500.0  # a real turn: ~1 g
     assert transfer_moment(car, sol) == pytest.approx(m_over, rel=0.01)
+
+
+def _load_sum_error(car, sol):
+    fz = sum(sol[f"fz_{w}_N"] for w in ("fl", "fr", "rr", "rl"))
+    return np.max(np.abs(fz / (car.chassis.mass_kg * G) - 1.0))
+
+
+def test_lifted_wheel_keeps_vertical_equilibrium(fsae, run):
+    """Sum Fz = m g at every logged instant even while a wheel is off the ground (E10f): the
+    transfer the lifting axle cannot carry goes to the other axle, instead of the lifted
+    wheel's negative load being dropped (+122 N, +3.9 % of m g, in this run before)."""
+    sol = run("side-slip-pid", "step-0.12")
+    assert np.count_nonzero(sol["fz_fl_N"] == 0.0) > 100  # the inner front wheel does lift here
+    assert _load_sum_error(fsae, sol) < 1e-9
+
+
+@pytest.mark.parametrize("name", ["fsae-ev", "fsae-ev-fwd", "fsae-ev-awd", "fsae-ev-lsd"])
+def test_loads_sum_to_the_weight_on_every_layout(name):
+    """Vertical equilibrium (no heave in the model) on every drive layout in the paper's
+    hardest step, whatever the drive does to the longitudinal transfer."""
+    from evdiff.parameters.vehicle import load_vehicle
+
+    car = load_vehicle(name)
+    sol = simulate(car, "equal-torque", "step-0.12")
+    assert _load_sum_error(car, sol) < 1e-9

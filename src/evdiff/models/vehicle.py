@@ -252,10 +252,18 @@ def _make_outputs(road_varies: bool):
         # its roll centre, its unsprung mass's own inertial force at its height
         tf = (vp[V_KF] * phi + vp[V_CF] * p + sprung_f * vp[V_EF] + vp[V_MUF] * ay_l * vp[V_HUF])
         tr = (vp[V_KR] * phi + vp[V_CR] * p + sprung_r * vp[V_ER] + vp[V_MUR] * ay_l * vp[V_HUR])
-        dnf = tf / df
-        dnr = tr / dr
-        # a lifted wheel carries no load (never a negative one)
-        aux[A_FZ + 0] = max(nf - dnf, 0.0)
+        # E10f: an axle carries at most its own load n d as transfer moment (its inner wheel
+        # then lifts); what it cannot carry goes to the other axle while that one can; what
+        # neither can carry is not carried: it stays on the body as roll moment (below)
+        cap_f, cap_r = max(nf, 0.0) * df, max(nr, 0.0) * dr
+        demand = tf + tr
+        carried = min(max(demand, -(cap_f + cap_r)), cap_f + cap_r)
+        tf_c = min(max(tf, -cap_f), cap_f)
+        tr_c = min(max(carried - tf_c, -cap_r), cap_r)
+        tf_c = carried - tr_c
+        dnf = tf_c / df
+        dnr = tr_c / dr
+        aux[A_FZ + 0] = max(nf - dnf, 0.0)  # max: rounding only (and a car on its nose, nf < 0)
         aux[A_FZ + 1] = max(nf + dnf, 0.0)
         aux[A_FZ + 2] = max(nr + dnr, 0.0)
         aux[A_FZ + 3] = max(nr - dnr, 0.0)
@@ -331,6 +339,7 @@ def _make_outputs(road_varies: bool):
         mx += ms * vp[V_HS] * sum_fy / m
         # roll spring, damper (E4) and the sprung weight's moment when it moves sideways
         mx += -(vp[V_KF] + vp[V_KR]) * phi - (vp[V_CF] + vp[V_CR]) * p
+        mx += demand - carried  # E10f: the springs' moment the wheels could not carry (0 unless both axles lift)
         mx += vp[V_GRAV] * vp[V_MS] * G * vp[V_HS] * math.sin(phi)
 
         aux[A_AX] = sum_fx / m
