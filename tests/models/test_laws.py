@@ -71,3 +71,15 @@ def test_loads_sum_to_the_weight_on_every_layout(name):
     car = load_vehicle(name)
     sol = simulate(car, "equal-torque", "step-0.12")
     assert _load_sum_error(car, sol) < 1e-9
+
+
+@pytest.mark.parametrize("name", ["fsae-ev", "fsae-ev-fwd", "fsae-ev-awd", "fsae-ev-lsd"])
+def test_trimmed_straight_run_is_a_fixed_point(name):
+    """The initial state is straight running in equilibrium (docs/model.md section 3.11):
+    the drive balances the rolling resistance of all four wheels and every wheel sits at the
+    slip its tyre needs, so vx holds (before, only the driven wheels' resistance was
+    trimmed and vx dipped 8 mm/s)."""
+    from evdiff.parameters.vehicle import load_vehicle
+
+    sol = simulate(load_vehicle(name), "equal-torque", step(0.0, speed_mps=15.0, duration_s=2.0))
+    assert np.max(np.abs(sol["vx_mps"] - 15.0)) < 1e-4

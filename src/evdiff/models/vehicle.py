@@ -837,12 +837,27 @@ def static_loads(vehicle) -> np.ndarray:
 
 
 def straight_running_state(vehicle, speed_mps: float) -> np.ndarray:
-    """Initial state: straight running at ``speed_mps``, free-rolling wheels, each motor at
-    the torque that balances the rolling resistance of the wheels it drives, so the run
-    starts in equilibrium; a limited-slip clutch stuck (the wheels turn alike)."""
+    """Initial state: straight running at ``speed_mps`` as a fixed point of the model
+    (docs/model.md section 3.11): the motors at :func:`drive_trim` (together they balance
+    the rolling resistance of all four wheels), each wheel at the slip whose tyre force
+    balances its own drive and rolling-resistance torques, so sum Fx = 0 and nothing
+    changes; a limited-slip clutch stuck (the wheels of the axle turn alike)."""
     x = np.zeros(N_STATE)
     x[S_VX] = speed_mps
-    x[S_W1:S_W1 + 4] = speed_mps / vehicle.wheels.radius_m
+    tyre = vehicle.magic_formula()
+    vp, tp = pack_vehicle(vehicle, tyre), tyre.params
+    rw, arm = vehicle.wheels.radius_m, vehicle.wheels.rolling_resistance_arm_m
+    per_wheel = trim_torque_per_wheel(vehicle)
+    driven = vehicle.powertrain.driven_wheels()
+    for i, (w, fz) in enumerate(zip(("fl", "fr", "rr", "rl"), static_loads(vehicle))):
+        fx = ((per_wheel if w in driven else 0.0) - arm * fz) / rw  # E19 with dw/dt = 0
+        side = vp[V_SIDE_L] if i in (0, 3) else vp[V_SIDE_R]
+        kappa = 0.0
+        for _ in range(8):  # Newton on the tyre's own Fx(kappa); converges in 2-3 steps
+            f0 = mf_fx_fy(tp, fz, kappa, 0.0, 0.0, speed_mps, vp[V_PRES], side)[0]
+            f1 = mf_fx_fy(tp, fz, kappa + 1e-6, 0.0, 0.0, speed_mps, vp[V_PRES], side)[0]
+            kappa -= (f0 - fx) * 1e-6 / (f1 - f0)
+        x[S_W1 + i] = speed_mps * (1.0 + kappa) / rw  # E7 solved for w
     for m, torque in drive_trim(vehicle).items():
         x[S_TM + MOTORS.index(m)] = torque
     for a, axle in enumerate(AXLE_NAMES):
@@ -852,16 +867,16 @@ def straight_running_state(vehicle, speed_mps: float) -> np.ndarray:
 
 
 def drive_trim(vehicle) -> dict[str, float]:
-    """Torque of each motor (N m) that balances the rolling resistance Fz a of the wheels it
-    drives at static load."""
-    loads = dict(zip(("fl", "fr", "rr", "rl"), static_loads(vehicle)))
-    arm = vehicle.wheels.rolling_resistance_arm_m
-    axles = {"front": ("fl", "fr"), "rear": ("rl", "rr")}
-    return {m: sum(arm * loads[w] for w in axles.get(m, (m,))) for m in vehicle.powertrain.motor_names}
+    """Torque of each motor (N m) for straight running at constant speed: together they
+    balance the rolling resistance a N of all four wheels at static load, a m g, shared
+    equally by the driven wheels (an axle motor drives two)."""
+    per_wheel = vehicle.wheels.rolling_resistance_arm_m * vehicle.chassis.mass_kg * G / len(
+        vehicle.powertrain.driven_wheels())
+    return {m: per_wheel * (2.0 if m in AXLE_NAMES else 1.0) for m in vehicle.powertrain.motor_names}
 
 
 def trim_torque_per_wheel(vehicle) -> float:
-    """The mean drive torque per driven wheel of :func:`drive_trim` (what a speed unit's
+    """The drive torque per driven wheel of :func:`drive_trim` (what a speed unit's
     integrator starts from)."""
-    trim = drive_trim(vehicle)
-    return sum(trim.values()) / len(vehicle.powertrain.driven_wheels())
+    return vehicle.wheels.rolling_resistance_arm_m * vehicle.chassis.mass_kg * G / len(
+        vehicle.powertrain.driven_wheels())
