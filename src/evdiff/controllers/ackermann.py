@@ -15,7 +15,7 @@ from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Builtin
 from evdiff.errors import EvdiffInputError
 from evdiff.layout import WHEELS, Layout, Row, per_wheel
 from evdiff.models.layout import (
-    C_TM, M_BRAKE, M_DELTA, M_VX_TARGET, M_W1, M_W3, M_W4, V_DF, V_DR, V_LF, V_LR, V_MPRES, V_MREGEN, V_RW,
+    C_TM, M_BRAKE, M_DELTA, M_VX, M_VX_TARGET, M_W1, V_DF, V_DR, V_LF, V_LR, V_MPRES, V_MREGEN, V_RW,
 )
 from evdiff.models.vehicle import motor_torque_limit
 
@@ -32,7 +32,7 @@ SECTION = "ackermann"
 OWN = Layout("Ackermann gains", [
     Row("kp_Nms_per_rad", "N m s/rad", "proportional gain of each wheel loop"),
     Row("ki_Nm_per_rad", "N m/rad", "integral gain of each wheel loop"),
-    Row("speed_source", "choice", "0 'demanded': vr = vx*; 1 'measured': the rear-axle speed"),
+    Row("speed_source", "choice", "0 'demanded': vr = vx*; 1 'measured': the rear-axle centre's ground speed vx"),
 ])
 KP, KI, SRC = OWN["kp_Nms_per_rad"], OWN["ki_Nm_per_rad"], OWN["speed_source"]
 PARAMS = Layout.join("Ackermann parameters", [
@@ -68,9 +68,10 @@ def step(cp, cs, vp, meas, cmd):
 
     speed source 0 ('demanded'): vr = vx*, the wheel loops also hold the speed and give the
     whole torque (the speed unit is not added: its integrator would fight theirs).
-    Source 1 ('measured'): vr = R (w3 + w4)/2, the measured rear-axle speed, so the targets
-    straddle the wheels' own mean: the loops act only on the differences and the speed
-    unit gives T_base."""
+    Source 1 ('measured'): vr = vx, the measured ground speed of the rear-axle centre along
+    the car (E1; the rear-axle centre's forward velocity is the mass centre's, vx - y r with
+    y = 0), so the targets are the slip-free speeds and the loops act on the wheels' drive
+    slip as well as on their difference; the speed unit gives T_base."""
     ts = cp[P_TS]
     rw = vp[V_RW]
     if meas[M_BRAKE] > 0.0:  # the driver brakes: the drive is off, the wheel loops hold their integrals
@@ -83,7 +84,7 @@ def step(cp, cs, vp, meas, cmd):
         vr = meas[M_VX_TARGET]
         t_base = 0.0
     else:
-        vr = 0.5 * rw * (meas[M_W3] + meas[M_W4])
+        vr = meas[M_VX]  # not R (w3 + w4)/2: that carries the drive slip (docs/controllers.md section 4)
         t_base = speed.base_torque(cp, P_SPEED, cs, S_SPEED, cs[K_FIRST] != 0.0, ts, vp, meas)
     kp, ki = cp[P_OWN + KP], cp[P_OWN + KI]
     for i in range(4):
