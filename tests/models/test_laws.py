@@ -17,11 +17,15 @@ def overturning_moment(car, sol, k=-1):
     """The roll moment about the ground line that the whole car's wheel loads must balance at
     sample ``k`` (docs/model.md E10e): every mass's inertial force at its height, m ay h,
     plus the sprung weight moved sideways by roll, m_s g h_s sin(phi) (with the gravity roll
-    moment on)."""
-    c = car.chassis
+    moment on), plus the rate of change of the spinning wheels' angular momentum as the car
+    yaws, r sum J w (gyroscopic)."""
+    c, w = car.chassis, car.wheels
     ay, phi = sol["ay_mps2"][k], sol["roll_rad"][k]
     grav = c.sprung_mass_kg * G * V.sprung_height_above_roll_axis(car) * np.sin(phi)
-    return c.mass_kg * ay * c.cg_height_m + (grav if car.suspension.gravity_roll_moment else 0.0)
+    gyro = sol["yaw_rate_radps"][k] * (
+        w.spin_inertia_front_kgm2 * (sol["wheel_speed_fl_radps"][k] + sol["wheel_speed_fr_radps"][k])
+        + w.spin_inertia_rear_kgm2 * (sol["wheel_speed_rl_radps"][k] + sol["wheel_speed_rr_radps"][k]))
+    return c.mass_kg * ay * c.cg_height_m + (grav if car.suspension.gravity_roll_moment else 0.0) + gyro
 
 
 def transfer_moment(car, sol, k=-1):
@@ -83,3 +87,23 @@ def test_trimmed_straight_run_is_a_fixed_point(name):
 
     sol = simulate(load_vehicle(name), "equal-torque", step(0.0, speed_mps=15.0, duration_s=2.0))
     assert np.max(np.abs(sol["vx_mps"] - 15.0)) < 1e-4
+
+
+def test_longitudinal_transfer_includes_the_wheels_spin_up(fsae):
+    """Pitch balance about the ground while the car speeds up: the load moved to the rear
+    axle times l equals m ax h plus the rate of change of the wheels' spin angular momentum,
+    sum J dw/dt (docs/model.md E10a; +7 % of the transfer for fsae-ev, the body term alone
+    would miss it)."""
+    from evdiff.scenarios import Scenario
+
+    sc = Scenario(kind="step", amplitude_rad=0.0, speed_mps=15.0, duration_s=3.0,
+                  speed_profile={"times_s": [0.0, 1.0, 3.0], "speed_mps": [15.0, 15.0, 21.0]})
+    sol = simulate(fsae, "equal-torque", sc)
+    c, w = fsae.chassis, fsae.wheels
+    k = np.searchsorted(sol.t, 2.5)
+    wdot = {n: np.gradient(sol[f"wheel_speed_{n}_radps"], sol.t)[k] for n in ("fl", "fr", "rr", "rl")}
+    spin = w.spin_inertia_front_kgm2 * (wdot["fl"] + wdot["fr"]) + w.spin_inertia_rear_kgm2 * (wdot["rl"] + wdot["rr"])
+    rear = sol["fz_rr_N"][k] + sol["fz_rl_N"][k] - c.mass_kg * G * c.lf_m / c.wheelbase_m
+    body = c.mass_kg * sol["ax_mps2"][k] * c.cg_height_m
+    assert body > 200.0  # ~1.5 m/s^2
+    assert rear * c.wheelbase_m == pytest.approx(body + spin, rel=0.01)

@@ -294,6 +294,8 @@ class LinearModel:
             wheel_radius_m=vehicle.wheels.radius_m, speed_mps=speed_mps,
             roll_stiffness_front_fraction=s.roll_stiffness_front_fraction,
             transfer_per_ay_front_kgm=k_f, transfer_per_ay_rear_kgm=k_r,
+            spin_inertia_front_kgm2=vehicle.wheels.spin_inertia_front_kgm2,
+            spin_inertia_rear_kgm2=vehicle.wheels.spin_inertia_rear_kgm2,
         )
 
     def with_speed(self, speed_mps: float) -> "LinearModel":

@@ -240,8 +240,11 @@ def _make_outputs(road_varies: bool):
         # --- normal loads with longitudinal and lateral transfer (E10a-E10e) ---
         # The unsprung masses see the lateral acceleration of the mass centre (ayf = ayr = ay:
         # the yaw-acceleration parts lf r', -lr r' are left out; they vanish in steady state).
-        nf = m / (2.0 * l) * (G * lr - h * ax_l)  # E10a
-        nr = m / (2.0 * l) * (G * lf + h * ax_l)
+        # E10a, with the wheels' spin-up sum J dw/dt (dw/dt ~ dvx/dt / R = (ax + r vy) / R)
+        # pitching the car as the body's m ax h does
+        spin_up = 2.0 * (vp[V_JF] + vp[V_JR]) * (ax_l + r * vy) / vp[V_RW]
+        nf = (m * (G * lr - h * ax_l) - spin_up) / (2.0 * l)
+        nr = (m * (G * lf + h * ax_l) + spin_up) / (2.0 * l)
         # E10b: the sprung mass's lateral force reaches each axle through its roll centre, in
         # the share of the sprung mass the axle carries (lr_s / l to the front)
         ms = vp[V_MS]
@@ -249,9 +252,13 @@ def _make_outputs(road_varies: bool):
         sprung_f = ms * ay_l * lr_s / l
         sprung_r = ms * ay_l - sprung_f
         # E10c: each axle's transfer moment: its roll spring and damper, the sprung force at
-        # its roll centre, its unsprung mass's own inertial force at its height
-        tf = (vp[V_KF] * phi + vp[V_CF] * p + sprung_f * vp[V_EF] + vp[V_MUF] * ay_l * vp[V_HUF])
-        tr = (vp[V_KR] * phi + vp[V_CR] * p + sprung_r * vp[V_ER] + vp[V_MUR] * ay_l * vp[V_HUR])
+        # its roll centre,
+        # its unsprung mass's own inertial force at its height, and the gyroscopic moment
+        # r J (w_l + w_r) of its spinning wheels, which their axle carries
+        tf = (vp[V_KF] * phi + vp[V_CF] * p + sprung_f * vp[V_EF] + vp[V_MUF] * ay_l * vp[V_HUF]
+              + r * vp[V_JF] * (x[S_W1 + 0] + x[S_W1 + 1]))
+        tr = (vp[V_KR] * phi + vp[V_CR] * p + sprung_r * vp[V_ER] + vp[V_MUR] * ay_l * vp[V_HUR]
+              + r * vp[V_JR] * (x[S_W1 + 2] + x[S_W1 + 3]))
         # E10f: an axle carries at most its own load n d as transfer moment (its inner wheel
         # then lifts); what it cannot carry goes to the other axle while that one can; what
         # neither can carry is not carried: it stays on the body as roll moment (below)
