@@ -207,7 +207,7 @@ def _bicycle(lin: LinearModel, cf_axle: float, cr_axle: float) -> tuple[float, f
 
 @pytest.mark.parametrize("vx", [8.0, 15.0, 25.0])
 def test_no_camber_no_roll_steer_roll_model_drops_out(fsae, vx):
-    opts = dict(camber_thrust=False, roll_steer=False)
+    opts = dict(camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False)
     ref = LinearModel.from_vehicle(fsae, vx, **opts)
     assert ref.coefficients["C_phi"] == 0 and ref.coefficients["D_phi"] == 0
     variants = [
@@ -230,8 +230,8 @@ def test_no_camber_no_roll_steer_roll_model_drops_out(fsae, vx):
         assert rel(lin.yaw_rate_per_delta, r_d) < 1e-12
         assert rel(lin.understeer_gradient, k_us) < 1e-9
     # with camber thrust on, the roll model does change beta and r
-    on = LinearModel.from_vehicle(fsae, vx)
-    soft = LinearModel.from_vehicle(variants[0], vx)
+    on = LinearModel.from_vehicle(fsae, vx, rolling_resistance_yaw=False)
+    soft = LinearModel.from_vehicle(variants[0], vx, rolling_resistance_yaw=False)
     assert rel(on.beta_per_delta, ref.beta_per_delta) > 1e-3
     assert rel(soft.beta_per_delta, on.beta_per_delta) > 1e-3
     assert rel(soft.yaw_rate_per_delta, on.yaw_rate_per_delta) > 1e-6
@@ -253,7 +253,7 @@ def test_roll_coupling_off_is_single_track(fsae):
     assert lin.roll_steer_front == lin.roll_steer_rear == 0
     # E_phi from the roll spring (and the gravity term the vehicle enables) only
     assert k["E_phi"] == pytest.approx(-(lin.roll_stiffness_Nm_per_rad - lin.gravity_roll_stiffness_Nm_per_rad))
-    same = LinearModel.from_vehicle(fsae, 15.0, camber_thrust=False, roll_steer=False)
+    same = LinearModel.from_vehicle(fsae, 15.0, camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False)
     assert lin == same
 
 

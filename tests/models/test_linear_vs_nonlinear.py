@@ -66,3 +66,14 @@ def test_steady_load_transfer_agrees_with_the_linear_model(fsae):
     lin_front, lin_rear = lin.load_transfer_per_delta
     assert d_front == pytest.approx(lin_front, rel=0.01)
     assert d_rear == pytest.approx(lin_rear, rel=0.01)
+
+
+@pytest.mark.parametrize("speed_mps, rel", [(15.0, 0.001), (25.0, 0.005)])
+def test_yaw_rate_gain_with_rolling_resistance_under_load_transfer(fsae, speed_mps, rel):
+    """The linear model carries the yaw moment of rolling resistance under lateral load
+    transfer, -(a/R) sum dN d (docs/linear-model.md E15a): without it the linear yaw-rate
+    gain was 0.46 % (15 m/s) and 1.6 % (25 m/s) above the full nonlinear model's; with it
+    0.06 % and 0.44 % (the rest at 25 m/s is not yet accounted for)."""
+    lin = LinearModel.from_vehicle(fsae, speed_mps)
+    f = simulate(fsae, "equal-torque", step(DELTA, speed_mps=speed_mps, duration_s=8.0)).final()
+    assert f["yaw_rate"] / DELTA == pytest.approx(lin.yaw_rate_per_delta, rel=rel)

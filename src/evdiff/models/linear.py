@@ -205,6 +205,7 @@ class LinearModel:
         roll_steer: bool = True,
         gravity_roll: bool | None = None,
         roll_coupling: bool = True,
+        rolling_resistance_yaw: bool = True,
         tyre=None,
     ) -> "LinearModel":
         """The linear model of ``vehicle`` at ``speed_mps``, linearised about straight
@@ -235,6 +236,10 @@ class LinearModel:
             equation is kept but driven one way (tyre forces -> roll), so beta and r are
             exactly those of the single-track (bicycle) model (docs/linear-model.md section 4);
             phi remains the roll the lateral forces produce.
+        rolling_resistance_yaw
+            Include the yaw moment of rolling resistance under lateral load transfer (E15a,
+            docs/linear-model.md section 3). It is a path by which roll acts on yaw, so
+            ``roll_coupling`` False turns it off too; False gives the paper's force system.
         tyre
             A tyre model with the :class:`~evdiff.tyre.MagicFormula` API
             (``cornering_stiffness(fz, gamma=0.0)``, ``camber_stiffness(fz)``) to use
@@ -296,6 +301,8 @@ class LinearModel:
             transfer_per_ay_front_kgm=k_f, transfer_per_ay_rear_kgm=k_r,
             spin_inertia_front_kgm2=vehicle.wheels.spin_inertia_front_kgm2,
             spin_inertia_rear_kgm2=vehicle.wheels.spin_inertia_rear_kgm2,
+            rolling_resistance_arm_m=(vehicle.wheels.rolling_resistance_arm_m
+                                      if rolling_resistance_yaw and roll_coupling else 0.0),
         )
 
     def with_speed(self, speed_mps: float) -> "LinearModel":
@@ -323,7 +330,16 @@ class LinearModel:
         g = tuple(ca[i] * cdel[i] - cphi[i] for i in range(4))
         k_eff = self.roll_stiffness_Nm_per_rad - self.gravity_roll_stiffness_Nm_per_rad
         w = range(4)
-        return {
+        # E15a: rolling resistance under lateral load transfer. The transfer moment of both
+        # axles, T = k phi + c p + K ay + 2 (J_f + J_r) (vx/R) r with ay = sum Fy / m (E10c),
+        # loads the outer wheels, whose extra resistance a dN / R gives the yaw moment -(a/R) T
+        rr = self.rolling_resistance_arm_m / self.wheel_radius_m
+        k_ay = (self.transfer_per_ay_front_kgm + self.transfer_per_ay_rear_kgm) / self.mass_kg
+        gyro = 2.0 * (self.spin_inertia_front_kgm2 + self.spin_inertia_rear_kgm2) * vx / self.wheel_radius_m
+        c_r = -sum(ca[i] * x[i] for i in w) / vx
+        c_beta, c_phi = -sum(ca), sum(g)
+        c_delta = sum(steered[i] * ca[i] for i in w)
+        out = {
             "C_r": -sum(ca[i] * x[i] for i in w) / vx,
             "C_p": -sum(ca[i] * zeta[i] for i in w) / vx,
             "C_beta": -sum(ca),
@@ -340,6 +356,12 @@ class LinearModel:
             "E_phi": sum(h[i] * g[i] for i in w) - k_eff,
             "E_delta": sum(steered[i] * h[i] * ca[i] for i in w),
         }
+        out["D_r"] -= rr * (k_ay * c_r + gyro)
+        out["D_p"] -= rr * (self.roll_damping_Nms_per_rad + k_ay * out["C_p"])
+        out["D_beta"] -= rr * k_ay * c_beta
+        out["D_phi"] -= rr * (self.roll_stiffness_Nm_per_rad + k_ay * c_phi)
+        out["D_delta"] -= rr * k_ay * c_delta
+        return out
 
     @cached_property
     def Z(self) -> tuple[float, float, float, float, float, float, float]:
