@@ -52,3 +52,28 @@ def test_camber_thrust_shows_in_both_models(fsae):
     d_nl = _gains(v2)[0] - _gains(v1)[0]
     assert abs(d_lin) > 1e-3
     assert d_nl == pytest.approx(d_lin, rel=0.05)
+
+
+def test_steady_load_transfer_agrees_with_the_linear_model(fsae):
+    """Both models split the lateral load transfer between the axles from the same free body
+    (docs/model.md E10b-E10c): at a small steer their steady transfer per axle agrees (the
+    run without rolling resistance, where the gains agree to 0.5 %)."""
+    v = fsae.replace(**{"wheels.rolling_resistance_arm_m": 0.0, "steering.mode": "single"})
+    lin = LinearModel.from_vehicle(v, 15.0)
+    f = simulate(v, "equal-torque", step(DELTA, speed_mps=15.0, duration_s=8.0))
+    d_front = (f["fz_fr_N"][-1] - f["fz_fl_N"][-1]) / 2 / DELTA
+    d_rear = (f["fz_rr_N"][-1] - f["fz_rl_N"][-1]) / 2 / DELTA
+    lin_front, lin_rear = lin.load_transfer_per_delta
+    assert d_front == pytest.approx(lin_front, rel=0.01)
+    assert d_rear == pytest.approx(lin_rear, rel=0.01)
+
+
+@pytest.mark.parametrize("speed_mps, rel", [(15.0, 0.001), (25.0, 0.005)])
+def test_yaw_rate_gain_with_rolling_resistance_under_load_transfer(fsae, speed_mps, rel):
+    """The linear model carries the yaw moment of rolling resistance under lateral load
+    transfer, -(a/R) sum dN d (docs/linear-model.md E15a): without it the linear yaw-rate
+    gain was 0.46 % (15 m/s) and 1.6 % (25 m/s) above the full nonlinear model's; with it
+    0.06 % and 0.44 % (the rest at 25 m/s is not yet accounted for)."""
+    lin = LinearModel.from_vehicle(fsae, speed_mps)
+    f = simulate(fsae, "equal-torque", step(DELTA, speed_mps=speed_mps, duration_s=8.0)).final()
+    assert f["yaw_rate"] / DELTA == pytest.approx(lin.yaw_rate_per_delta, rel=rel)

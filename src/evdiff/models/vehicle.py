@@ -237,17 +237,40 @@ def _make_outputs(road_varies: bool):
         phi, p = x[S_PHI], x[S_P]
         ax_l, ay_l = x[S_AX], x[S_AY]
 
-        # --- normal loads with longitudinal and lateral transfer (E10) ---
+        # --- normal loads with longitudinal and lateral transfer (E10a-E10e) ---
         # The unsprung masses see the lateral acceleration of the mass centre (ayf = ayr = ay:
         # the yaw-acceleration parts lf r', -lr r' are left out; they vanish in steady state).
-        nf = m / (2.0 * l) * (G * lr - h * ax_l)
-        nr = m / (2.0 * l) * (G * lf + h * ax_l)
-        dnf = (vp[V_KF] * phi + vp[V_CF] * p + vp[V_MS] * ay_l * vp[V_EF] * lr / l
-               + vp[V_MUF] * ay_l * vp[V_HUF]) / df
-        dnr = (vp[V_KR] * phi + vp[V_CR] * p + vp[V_MS] * ay_l * vp[V_ER] * lf / l
-               + vp[V_MUR] * ay_l * vp[V_HUR]) / dr
-        # a lifted wheel carries no load (never a negative one)
-        aux[A_FZ + 0] = max(nf - dnf, 0.0)
+        # E10a, with the wheels' spin-up sum J dw/dt (dw/dt ~ dvx/dt / R = (ax + r vy) / R)
+        # pitching the car as the body's m ax h does
+        spin_up = 2.0 * (vp[V_JF] + vp[V_JR]) * (ax_l + r * vy) / vp[V_RW]
+        nf = (m * (G * lr - h * ax_l) - spin_up) / (2.0 * l)
+        nr = (m * (G * lf + h * ax_l) + spin_up) / (2.0 * l)
+        # E10b: the sprung mass's lateral force reaches each axle through its roll centre, in
+        # the share of the sprung mass the axle carries (lr_s / l to the front)
+        ms = vp[V_MS]
+        lr_s = (m * lr - vp[V_MUF] * l) / ms
+        sprung_f = ms * ay_l * lr_s / l
+        sprung_r = ms * ay_l - sprung_f
+        # E10c: each axle's transfer moment: its roll spring and damper, the sprung force at
+        # its roll centre,
+        # its unsprung mass's own inertial force at its height, and the gyroscopic moment
+        # r J (w_l + w_r) of its spinning wheels, which their axle carries
+        tf = (vp[V_KF] * phi + vp[V_CF] * p + sprung_f * vp[V_EF] + vp[V_MUF] * ay_l * vp[V_HUF]
+              + r * vp[V_JF] * (x[S_W1 + 0] + x[S_W1 + 1]))
+        tr = (vp[V_KR] * phi + vp[V_CR] * p + sprung_r * vp[V_ER] + vp[V_MUR] * ay_l * vp[V_HUR]
+              + r * vp[V_JR] * (x[S_W1 + 2] + x[S_W1 + 3]))
+        # E10f: an axle carries at most its own load n d as transfer moment (its inner wheel
+        # then lifts); what it cannot carry goes to the other axle while that one can; what
+        # neither can carry is not carried: it stays on the body as roll moment (below)
+        cap_f, cap_r = max(nf, 0.0) * df, max(nr, 0.0) * dr
+        demand = tf + tr
+        carried = min(max(demand, -(cap_f + cap_r)), cap_f + cap_r)
+        tf_c = min(max(tf, -cap_f), cap_f)
+        tr_c = min(max(carried - tf_c, -cap_r), cap_r)
+        tf_c = carried - tr_c
+        dnf = tf_c / df
+        dnr = tr_c / dr
+        aux[A_FZ + 0] = max(nf - dnf, 0.0)  # max: rounding only (and a car on its nose, nf < 0)
         aux[A_FZ + 1] = max(nf + dnf, 0.0)
         aux[A_FZ + 2] = max(nr + dnr, 0.0)
         aux[A_FZ + 3] = max(nr - dnr, 0.0)
@@ -272,12 +295,10 @@ def _make_outputs(road_varies: bool):
             if i < 2:
                 xi = lf
                 yi = 0.5 * df if i == 0 else -0.5 * df
-                lever = h - vp[V_EF]  # -z_i of E3c: CG height above the front roll centre
                 gamma = vp[V_CGF] * phi
             else:
                 xi = -lr
                 yi = -0.5 * dr if i == 2 else 0.5 * dr
-                lever = h - vp[V_ER]
                 gamma = vp[V_CGR] * phi
             di = aux[A_DELTA + i]
             if di == 0.0:  # unsteered wheel: skip two transcendentals, same numbers
@@ -319,10 +340,13 @@ def _make_outputs(road_varies: bool):
             sum_fx += fxb
             sum_fy += fyb
             mz += xi * fyb - yi * fxb  # E3d
-            mx += lever * fyb          # E3c
 
+        # E3c: the sprung mass's inertial force m_s ay acts at h_s above the roll axis; the
+        # forces at the roll centres have no moment about it (ay = sum Fy / m, this instant's)
+        mx += ms * vp[V_HS] * sum_fy / m
         # roll spring, damper (E4) and the sprung weight's moment when it moves sideways
         mx += -(vp[V_KF] + vp[V_KR]) * phi - (vp[V_CF] + vp[V_CR]) * p
+        mx += demand - carried  # E10f: the springs' moment the wheels could not carry (0 unless both axles lift)
         mx += vp[V_GRAV] * vp[V_MS] * G * vp[V_HS] * math.sin(phi)
 
         aux[A_AX] = sum_fx / m
@@ -775,21 +799,39 @@ def motor_torque_limits(vehicle, motor: str, omega) -> np.ndarray:
 
 
 def sprung_height_above_roll_axis(vehicle) -> float:
-    """h_s: height of the sprung-mass CG above the roll axis at the CG station (m); the
-    arm of the gravity roll moment m_s g h_s sin(phi)."""
+    """h_s: height of the sprung-mass CG above the roll axis at the sprung CG's station (m,
+    docs/model.md section 3.5, E10d): the lever of the sprung mass's inertial force m_s ay
+    and of its weight m_s g sin(phi) about the roll axis. Negative if the roll axis is above
+    the sprung CG (the body then leans into the turn)."""
     c, s = vehicle.chassis, vehicle.suspension
     l = c.wheelbase_m
-    h_s = (c.mass_kg * c.cg_height_m - c.unsprung_mass_front_kg * c.unsprung_cg_height_front_m
-           - c.unsprung_mass_rear_kg * c.unsprung_cg_height_rear_m) / c.sprung_mass_kg
-    e_cg = s.roll_centre_height_front_m * c.lr_m / l + s.roll_centre_height_rear_m * c.lf_m / l
-    return max(h_s - e_cg, 0.0)
+    h_ms = (c.mass_kg * c.cg_height_m - c.unsprung_mass_front_kg * c.unsprung_cg_height_front_m
+            - c.unsprung_mass_rear_kg * c.unsprung_cg_height_rear_m) / c.sprung_mass_kg
+    lr_s = (c.mass_kg * c.lr_m - c.unsprung_mass_front_kg * l) / c.sprung_mass_kg  # sprung CG to rear axle
+    e_s = (s.roll_centre_height_front_m * lr_s + s.roll_centre_height_rear_m * (l - lr_s)) / l
+    return h_ms - e_s
+
+
+def axle_transfer_per_ay(vehicle) -> tuple[float, float]:
+    """(front, rear) load-transfer moment of each axle per m/s^2 of ay that does not pass the
+    roll springs (kg m, E10b-E10c): the sprung mass's share m_s lr_s / l (front) or
+    m_s lf_s / l (rear) at the roll centre, plus the unsprung mass at its height."""
+    c, s = vehicle.chassis, vehicle.suspension
+    l = c.wheelbase_m
+    lr_s = (c.mass_kg * c.lr_m - c.unsprung_mass_front_kg * l) / c.sprung_mass_kg
+    share_f = c.sprung_mass_kg * lr_s / l
+    share_r = c.sprung_mass_kg - share_f
+    return (share_f * s.roll_centre_height_front_m + c.unsprung_mass_front_kg * c.unsprung_cg_height_front_m,
+            share_r * s.roll_centre_height_rear_m + c.unsprung_mass_rear_kg * c.unsprung_cg_height_rear_m)
 
 
 def roll_lever_arms(vehicle) -> tuple[float, float]:
-    """(front, rear) lever of the lateral tyre forces about the roll axis, -z_i of E3c:
-    CG height minus the roll-centre height of the axle (m)."""
-    c, s = vehicle.chassis, vehicle.suspension
-    return c.cg_height_m - s.roll_centre_height_front_m, c.cg_height_m - s.roll_centre_height_rear_m
+    """(front, rear) lever of the lateral tyre forces in the roll equation E3c (m): the roll
+    moment is m_s h_s ay = (m_s h_s / m) sum Fy, so every tyre force has the lever
+    m_s h_s / m (docs/model.md section 3.7); the forces at the roll centres add none."""
+    c = vehicle.chassis
+    lever = c.sprung_mass_kg * sprung_height_above_roll_axis(vehicle) / c.mass_kg
+    return lever, lever
 
 
 def static_loads(vehicle) -> np.ndarray:
@@ -802,12 +844,27 @@ def static_loads(vehicle) -> np.ndarray:
 
 
 def straight_running_state(vehicle, speed_mps: float) -> np.ndarray:
-    """Initial state: straight running at ``speed_mps``, free-rolling wheels, each motor at
-    the torque that balances the rolling resistance of the wheels it drives, so the run
-    starts in equilibrium; a limited-slip clutch stuck (the wheels turn alike)."""
+    """Initial state: straight running at ``speed_mps`` as a fixed point of the model
+    (docs/model.md section 3.11): the motors at :func:`drive_trim` (together they balance
+    the rolling resistance of all four wheels), each wheel at the slip whose tyre force
+    balances its own drive and rolling-resistance torques, so sum Fx = 0 and nothing
+    changes; a limited-slip clutch stuck (the wheels of the axle turn alike)."""
     x = np.zeros(N_STATE)
     x[S_VX] = speed_mps
-    x[S_W1:S_W1 + 4] = speed_mps / vehicle.wheels.radius_m
+    tyre = vehicle.magic_formula()
+    vp, tp = pack_vehicle(vehicle, tyre), tyre.params
+    rw, arm = vehicle.wheels.radius_m, vehicle.wheels.rolling_resistance_arm_m
+    per_wheel = trim_torque_per_wheel(vehicle)
+    driven = vehicle.powertrain.driven_wheels()
+    for i, (w, fz) in enumerate(zip(("fl", "fr", "rr", "rl"), static_loads(vehicle))):
+        fx = ((per_wheel if w in driven else 0.0) - arm * fz) / rw  # E19 with dw/dt = 0
+        side = vp[V_SIDE_L] if i in (0, 3) else vp[V_SIDE_R]
+        kappa = 0.0
+        for _ in range(8):  # Newton on the tyre's own Fx(kappa); converges in 2-3 steps
+            f0 = mf_fx_fy(tp, fz, kappa, 0.0, 0.0, speed_mps, vp[V_PRES], side)[0]
+            f1 = mf_fx_fy(tp, fz, kappa + 1e-6, 0.0, 0.0, speed_mps, vp[V_PRES], side)[0]
+            kappa -= (f0 - fx) * 1e-6 / (f1 - f0)
+        x[S_W1 + i] = speed_mps * (1.0 + kappa) / rw  # E7 solved for w
     for m, torque in drive_trim(vehicle).items():
         x[S_TM + MOTORS.index(m)] = torque
     for a, axle in enumerate(AXLE_NAMES):
@@ -817,16 +874,16 @@ def straight_running_state(vehicle, speed_mps: float) -> np.ndarray:
 
 
 def drive_trim(vehicle) -> dict[str, float]:
-    """Torque of each motor (N m) that balances the rolling resistance Fz a of the wheels it
-    drives at static load."""
-    loads = dict(zip(("fl", "fr", "rr", "rl"), static_loads(vehicle)))
-    arm = vehicle.wheels.rolling_resistance_arm_m
-    axles = {"front": ("fl", "fr"), "rear": ("rl", "rr")}
-    return {m: sum(arm * loads[w] for w in axles.get(m, (m,))) for m in vehicle.powertrain.motor_names}
+    """Torque of each motor (N m) for straight running at constant speed: together they
+    balance the rolling resistance a N of all four wheels at static load, a m g, shared
+    equally by the driven wheels (an axle motor drives two)."""
+    per_wheel = vehicle.wheels.rolling_resistance_arm_m * vehicle.chassis.mass_kg * G / len(
+        vehicle.powertrain.driven_wheels())
+    return {m: per_wheel * (2.0 if m in AXLE_NAMES else 1.0) for m in vehicle.powertrain.motor_names}
 
 
 def trim_torque_per_wheel(vehicle) -> float:
-    """The mean drive torque per driven wheel of :func:`drive_trim` (what a speed unit's
+    """The drive torque per driven wheel of :func:`drive_trim` (what a speed unit's
     integrator starts from)."""
-    trim = drive_trim(vehicle)
-    return sum(trim.values()) / len(vehicle.powertrain.driven_wheels())
+    return vehicle.wheels.rolling_resistance_arm_m * vehicle.chassis.mass_kg * G / len(
+        vehicle.powertrain.driven_wheels())
