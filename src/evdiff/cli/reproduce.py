@@ -4,6 +4,7 @@ figures, the sensitivity study and REPORT.md (:mod:`evdiff.experiments.reproduce
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional
 
 import typer
 
@@ -16,26 +17,46 @@ def _summary(console, result) -> None:
 
     from evdiff.experiments.paper import CONTROLLER_LABELS
 
-    table = Table(title=f"Table 2 analogue: {result.vehicle.name}")
-    for col, just in (("test", "left"), ("method", "left"), ("e_beta (rad)", "right"), ("e_r (rad/s)", "right"),
-                      ("stable", "center"), ("t_loss (s)", "right")):
-        table.add_column(col, justify=just)
-    for row in result.table2.itertuples(index=False):
-        table.add_row(row.scenario, CONTROLLER_LABELS.get(row.controller, row.controller), f"{row.e_beta:.5f}",
-                      f"{row.e_r:.5f}", "yes" if row.stable else "[red]no[/red]",
-                      "-" if row.stable else f"{row.t_loss:.3f}")
+    cars = result.cars
+    table = Table(title="Table 2 analogue beside the paper's (x = car / paper)")
+    table.add_column("test")
+    table.add_column("method")
+    for m, unit in (("e_beta", "rad"), ("e_r", "rad/s")):
+        table.add_column(f"{m} paper ({unit})", justify="right")
+        for car in cars:
+            table.add_column(f"{m} {car.label}", justify="right")
+    for car in cars:
+        table.add_column(f"stable {car.label}", justify="center")
+    rows = result.table2
+    for (sc, ctrl), group in rows.groupby(["scenario", "controller"], sort=False):
+        cells = [sc, CONTROLLER_LABELS.get(ctrl, ctrl)]
+        for m in ("e_beta", "e_r"):
+            paper = group[f"{m}_paper"].iloc[0]
+            cells.append("-" if paper != paper else f"{paper:.5f}")
+            for _, row in group.iterrows():
+                ratio = row[f"{m}_ratio"]
+                cells.append(f"{row[m]:.5f}" + ("" if ratio != ratio else f" ({ratio:.2f}x)"))
+        for _, row in group.iterrows():
+            cells.append("yes" if row["stable"] else f"[red]no, {row['t_loss']:.3f} s[/red]")
+        table.add_row(*cells)
     console.print(table)
     claims = Table(title="claims of docs/metrics.md section 6")
     claims.add_column("claim")
-    claims.add_column("verdict")
-    claims.add_column("deciding numbers", overflow="fold")
-    for c in result.claims:
-        verdict = "[green]reproduced[/green]" if c.holds else "[red]not reproduced[/red]"
-        claims.add_row(c.id, verdict, c.numbers_text())
+    claims.add_column("paper's Table 2")
+    for car in cars:
+        claims.add_column(car.label)
+    for i, c in enumerate(cars[0].claims):
+        paper = result.paper_claims.get(c.id)
+        p_text = "-" if paper is None else ("supports" if paper.holds else "[red]does not support[/red]")
+        claims.add_row(c.id, p_text, *("[green]reproduced[/green]" if car.claims[i].holds
+                                       else "[red]not reproduced[/red]" for car in cars))
     console.print(claims)
-    if result.sensitivity is not None:
-        sens = result.sensitivity
-        grid = Table(title="sensitivity: claims reproduced per point (friction scale / front roll-stiffness share)")
+    for car in cars:
+        if car.sensitivity is None:
+            continue
+        sens = car.sensitivity
+        grid = Table(title=f"{car.label} sensitivity: claims reproduced per point "
+                           "(friction scale / front roll-stiffness share)")
         grid.add_column("point")
         grid.add_column("claims", justify="right")
         grid.add_column("stable runs", justify="right")
@@ -45,29 +66,35 @@ def _summary(console, result) -> None:
             grid.add_row(p.label + (" (as run)" if sens.own[p.label] else ""),
                          f"{held}/{len(sens.claims[p.label])}", f"{stable}/{len(sens.runs[p.label])}")
         console.print(grid)
-    n_ok = sum(1 for c in result.claims if c.holds)
-    console.print(f"{n_ok} of {len(result.claims)} claims reproduced. Wrote {len(result.files)} files to "
-                  f"{result.out_dir} (REPORT.md, table2.csv, figures/) in {result.wall_time_s:.1f} s.",
-                  highlight=False)
+    for car in cars:
+        n_ok = sum(1 for c in car.claims if c.holds)
+        console.print(f"{car.label}: {n_ok} of {len(car.claims)} claims reproduced.", highlight=False)
+    console.print(f"Wrote {len(result.files)} files to {result.out_dir} (REPORT.md, table2.csv, one folder per car) "
+                  f"in {result.wall_time_s:.1f} s.", highlight=False)
 
 
 @app.command()
 def reproduce(
     out: Path = typer.Option(Path("results"), "--out", help="folder to write the table, figures and REPORT.md into"),
-    vehicle: str = typer.Option("fsae-ev", "--vehicle", help="preset name or path to a vehicle YAML file"),
+    vehicle: Optional[list[str]] = typer.Option(
+        None, "--vehicle", help="preset name or path to a vehicle YAML file; repeat it or give a comma list to "
+        "run several cars side by side (default: the paper's cars, evdiff.experiments.paper.PAPER_CARS)"),
     no_sensitivity: bool = typer.Option(False, "--no-sensitivity", help="skip the sensitivity study"),
 ) -> None:
-    """Reproduce the paper: four tests x three methods, Table 2, Figures 6-19, the
-    claims of its section 6 with verdicts, a sensitivity study and REPORT.md."""
+    """Reproduce the paper: four tests x three methods on each car, Table 2 beside the
+    paper's, Figures 6-19, the claims of its section 6 with verdicts (on each car and on
+    the paper's own table), what each car can reach at all, a sensitivity study and REPORT.md."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from evdiff.experiments.reproduce import count_steps, reproduce as run_reproduce, resolve_vehicle
+    from evdiff._outdir import check_output_folder
+    from evdiff.experiments.reproduce import count_steps, reproduce as run_reproduce, resolve_vehicles
 
     console = Console()
     with input_errors():
-        resolve_vehicle(vehicle)  # bad input fails before any work
-        total = count_steps(not no_sensitivity)
+        check_output_folder(out)  # bad input fails before any work
+        cars = resolve_vehicles(vehicle)
+        total = count_steps(not no_sensitivity, len(cars))
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                       console=Console(stderr=True), transient=False) as bar:
             task = bar.add_task("compiling / loading the simulator", total=total)

@@ -11,6 +11,10 @@ CONTROLLERS = ("equal-torque", "ackermann", "side-slip-pid")
 """The paper's three electronic differentials, as built-in controller names: the two
 baselines (an open differential, the Ackermann wheel-speed method) and the proposal."""
 
+PAPER_CARS = ("fsae-ev",)
+"""The presets ``evdiff reproduce`` runs side by side by default: the cars that stand for the
+paper's (add a preset's name here and the report shows it beside the others)."""
+
 PROPOSED = "side-slip-pid"
 """The paper's method, the one its claims are about."""
 

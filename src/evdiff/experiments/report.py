@@ -1,9 +1,14 @@
-"""REPORT.md of ``evdiff reproduce``: the parameters used, the table, each claim of
-docs/metrics.md section 6 with its verdict and the numbers that decide it, the sensitivity table,
-a physics explanation written from the run's own numbers, and the list of figures.
+"""REPORT.md of ``evdiff reproduce``, for one car or several side by side: results first (the
+paper's Table 2 beside each car's with the ratio; each claim of docs/metrics.md section 6 with
+its verdict on each car and on the paper's own table, and the numbers that decide it; what
+each car can reach at all), then the sensitivity table, a physics explanation written from
+the runs' own numbers, the figures, the paper's controller on estimated side slip, and last
+the parameters, each with its origin against the shipped preset.
 
-Nothing in the report is typed in by hand: every number comes from the runs, the vehicle
-or the criteria of :mod:`evdiff.experiments.claims`; every verdict from those criteria.
+Nothing in the report is typed in by hand: every number comes from the runs, the vehicle,
+the paper's shipped table or the criteria of :mod:`evdiff.experiments.claims`; every verdict
+from those criteria. No path of the machine appears (a preset by name, a file by its name),
+and no paragraph twice (:func:`unique_paragraphs`).
 """
 
 from __future__ import annotations
@@ -14,7 +19,6 @@ from pathlib import Path
 from evdiff.experiments import claims as C
 from evdiff.experiments import sensitivity as S
 from evdiff.experiments.paper import CONTROLLER_LABELS, CONTROLLERS, PROPOSED, SCENARIO_LABELS, SCENARIOS
-from evdiff.experiments.runs import table2_markdown
 from evdiff.models.linear import LinearModel
 from evdiff.models.vehicle import G, motor_torque_limits, static_loads
 
@@ -79,51 +83,201 @@ def _cell(text) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def parameters_section(vehicle, vehicle_path) -> list[str]:
+def vehicle_origin(vehicle, vehicle_path) -> str:
+    """Where a car came from, without a path of the machine: a shipped preset by its name,
+    a user's file by its file name."""
+    from evdiff.parameters.vehicle import PRESET_DIR
+
+    if vehicle_path is None:
+        return "a Vehicle object built in Python"
+    p = Path(vehicle_path)
+    if p.resolve().parent == PRESET_DIR.resolve():
+        return f"the shipped preset `{p.stem}`"
+    return f"the file `{p.name}`"
+
+
+def reference_preset(vehicle, vehicle_path) -> str:
+    """The shipped preset a car is compared with: its own file if it is one, else the
+    preset of the car's name, else the paper's car (:data:`PAPER_CARS` [0])."""
+    from evdiff.experiments.paper import PAPER_CARS
+    from evdiff.parameters.vehicle import PRESET_DIR
+
+    if vehicle_path is not None and Path(vehicle_path).resolve().parent == PRESET_DIR.resolve():
+        return Path(vehicle_path).stem
+    if (PRESET_DIR / f"{vehicle.name}.yaml").is_file():
+        return vehicle.name
+    return PAPER_CARS[0]
+
+
+def parameter_origins(vehicle, vehicle_path) -> dict[str, tuple[object, str, str]]:
+    """``{dotted key: (value, origin, reason)}`` of a car. The origin compares the value with
+    the shipped preset (:func:`reference_preset`): "changed from preset `p` (its value)",
+    else what the preset's file says of it: "paper (Table 1)" or "chosen" (with the preset's
+    reason), or "not stated in the preset". The reason is the preset's, and the car's own
+    file's where that says something else."""
     from evdiff.parameters.vehicle import PRESET_DIR, load_vehicle
 
-    values = _flatten(vehicle.model_dump(exclude={"base_dir"}))
-    comments = yaml_comments(vehicle_path) if vehicle_path is not None else {}
-    preset_file = (PRESET_DIR / "fsae-ev.yaml").resolve()
-    is_preset = vehicle_path is not None and Path(vehicle_path).resolve() == preset_file
-    preset = None if is_preset else _flatten(load_vehicle("fsae-ev").model_dump(exclude={"base_dir"}))
-    n_paper = sum(1 for k in values if comments.get(k, "").startswith("Table 1"))
-    lines = [
-        "## 1. Parameters used",
-        "",
-        f"Vehicle `{vehicle.name}` from `{vehicle_path or 'a Vehicle object built in Python'}` "
-        f"(full dump: `vehicle-used.yaml`). Source: {_cell(vehicle.source)}.",
-        "",
-        f"{n_paper} values are the paper's Table 1; the others are chosen, with the reason the file gives "
-        "beside each (the paper does not give them).",
-        "",
-        "| parameter | value | origin | reason given in the file |",
-        "|---|---|---|---|",
-    ]
-    for key, value in values.items():
-        if key in ("name", "source") or (value is None and key not in comments):
-            continue  # an optional part the car does not have (a motor slot, a differential)
-        comment = comments.get(key, "")
-        if comment.startswith("Table 1"):
+    name = reference_preset(vehicle, vehicle_path)
+    preset_file = PRESET_DIR / f"{name}.yaml"
+    preset = _flatten(load_vehicle(name).model_dump(exclude={"base_dir"}))
+    preset_comments = yaml_comments(preset_file)
+    own = (yaml_comments(vehicle_path) if vehicle_path is not None
+           and Path(vehicle_path).resolve() != preset_file.resolve() else {})
+    out = {}
+    for key, value in _flatten(vehicle.model_dump(exclude={"base_dir"})).items():
+        if key in ("name", "source"):
+            continue
+        comment = preset_comments.get(key, "")
+        if key in preset and preset[key] != value:
+            origin = f"changed from preset `{name}` ({preset[key]})"
+        elif key not in preset:
+            origin = f"not in preset `{name}`"
+        elif comment.startswith("Table 1"):
             origin = "paper (Table 1)"
         elif comment:
             origin = "chosen"
         else:
-            origin = "not stated in the file"
-        if preset is not None and key in preset and preset[key] != value:
-            origin += f"; fsae-ev preset: {preset[key]}"
-        lines.append(f"| `{key}` | {_cell(value)} | {_cell(origin)} | {_cell(comment) or '-'} |")
+            origin = "not stated in the preset"
+        reason = comment
+        if own.get(key) and own[key] != comment:
+            reason = (f"{comment}; the file: {own[key]}" if comment else f"the file: {own[key]}")
+        out[key] = (value, origin, reason)
+    return out
+
+
+def parameters_section(cars, number: int) -> list[str]:
+    """The parameters of every car, one value and origin column each."""
+    per_car = [parameter_origins(r.vehicle, r.vehicle_path) for r in cars]
+    keys = list(dict.fromkeys(k for o in per_car for k in o))
+    lines = [f"## {number}. Parameters used", ""]
+    for r, o in zip(cars, per_car):
+        n_paper = sum(1 for _, origin, _ in o.values() if origin == "paper (Table 1)")
+        n_changed = sum(1 for _, origin, _ in o.values() if origin.startswith("changed"))
+        lines.append(f"- `{r.label}`: {vehicle_origin(r.vehicle, r.vehicle_path)} (dump: `{r.folder}/vehicle-used.yaml`), "
+                     f"compared with the preset `{reference_preset(r.vehicle, r.vehicle_path)}`: {n_paper} values are "
+                     f"the paper's Table 1, {n_changed} differ from the preset. Source: {_cell(r.vehicle.source)}.")
+    lines += ["", "The other values are chosen, with the reason the preset gives beside each (the paper does not "
+              "give them).", "",
+              "| parameter | " + " | ".join(f"`{r.label}` | origin" for r in cars) + " | reason given |",
+              "|---|" + "---|---|" * len(cars) + "---|"]
+    for key in keys:
+        entries = [o.get(key, (None, "-", "")) for o in per_car]
+        if all(v is None and not reason for v, _, reason in entries):
+            continue  # an optional part no car has (a motor slot, a differential)
+        reasons = list(dict.fromkeys(reason for _, _, reason in entries if reason))
+        cells = " | ".join(f"{_cell(v)} | {_cell(origin)}" for v, origin, _ in entries)
+        lines.append(f"| `{key}` | {cells} | {_cell(' / '.join(reasons)) or '-'} |")
     lines.append("")
     return lines
 
 
 # ------------------------------------------------------------------------------ claims
-def claims_table(results) -> list[str]:
-    lines = ["| claim | test | the paper says | criterion | verdict | deciding numbers |",
-             "|---|---|---|---|---|---|"]
-    for c in results:
+PAPER_COLUMN = "paper's Table 2"
+
+
+def _paper_verdict(result) -> str:
+    if result is None:
+        return "does not suffice"
+    return "supports" if result.holds else "does not support"
+
+
+def claims_table(cars, paper_claims) -> list[str]:
+    """Each claim: the paper's statement, the criterion, whether the paper's own Table 2
+    supports it, and its verdict on each car; then the numbers that decide each."""
+    lines = ["| claim | test | the paper says | criterion | " + PAPER_COLUMN + " | "
+             + " | ".join(f"`{r.label}`" for r in cars) + " |",
+             "|---|---|---|---|---|" + "---|" * len(cars)]
+    for i, c in enumerate(cars[0].claims):
         lines.append(f"| {c.id} | {_cell(c.scenario)} | {_cell(c.paper)} | {_cell(c.criterion)} | "
-                     f"**{c.verdict}** | {_cell(c.numbers_text())} |")
+                     f"{_paper_verdict(paper_claims.get(c.id))} | "
+                     + " | ".join(f"**{r.claims[i].verdict}**" for r in cars) + " |")
+    lines += ["", "The numbers that decide each claim:", "",
+              "| numbers of | " + PAPER_COLUMN + " | " + " | ".join(f"`{r.label}`" for r in cars) + " |",
+              "|---|---|" + "---|" * len(cars)]
+    for i, c in enumerate(cars[0].claims):
+        paper = paper_claims.get(c.id)
+        lines.append(f"| {c.id} | {_cell(paper.numbers_text()) if paper is not None else '-'} | "
+                     + " | ".join(_cell(r.claims[i].numbers_text()) for r in cars) + " |")
+    return lines
+
+
+def table2_side_by_side(cars) -> str:
+    """Markdown of Table 2 with the paper's value and, for each car, evdiff's value and
+    the ratio evdiff / paper (x), all four tests; '-' where the paper gives no number."""
+    from evdiff.experiments.published import paper_table2
+
+    paper = {(r.scenario, r.controller): r for r in paper_table2().itertuples(index=False)}
+    cols = ["test", "method"]
+    for m, unit in (("e_beta", "rad"), ("e_r", "rad/s")):
+        cols += [f"{m} paper ({unit})"] + [f"{m} `{r.label}` (x paper)" for r in cars]
+    cols += [f"stable `{r.label}`" for r in cars]
+    lines = ["| " + " | ".join(cols) + " |", "|---|---|" + "---:|" * (2 + 2 * len(cars)) + ":---:|" * len(cars)]
+    for sc in SCENARIOS:
+        for ctrl in CONTROLLERS:
+            pub = paper.get((sc, ctrl))
+            cells = [sc, ctrl]
+            for m in ("e_beta", "e_r"):
+                ref = None if pub is None else float(getattr(pub, m))
+                cells.append("-" if ref is None else f"{ref:.5f}")
+                for r in cars:
+                    v = float(r.runs[(sc, ctrl)].row[m])
+                    cells.append(f"{v:.5f}" + ("" if ref is None else f" ({v / ref:.2f}x)"))
+            for r in cars:
+                row = r.runs[(sc, ctrl)].row
+                cells.append("yes" if row["stable"] else f"no, {row['t_loss']:.3f} s")
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def bounds_section(cars, number: int) -> list[str]:
+    """Which of the paper's yaw-rate errors a car can reach at all (docs/paper.md section 3)."""
+    import numpy as np
+
+    from evdiff.experiments.published import paper_table2
+
+    paper = {(r.scenario, r.controller): r for r in paper_table2().itertuples(index=False)}
+    lines = [f"## {number}. What each car can reach at all", "",
+             "After an instantaneous step of r* the yaw rate can rise no faster than M_max / Iz, M_max the largest "
+             "yaw moment the four tyres can produce together (each tyre at the peak of its friction ellipse, mu_max "
+             "Fz, at its distance from the mass centre, over every share of the weight among the wheels). So the "
+             "integral of abs(r* - r) over the window is at least (r*)^2 Iz / (2 M_max), and e_r, its mean over the "
+             "window, at least that over the window's length (docs/paper.md section 3). A sine starts from r* = 0 "
+             "and asks a yaw moment of at most Iz max abs(dr*/dt), so this argument puts no floor under its errors, "
+             "and none under e_beta.", "",
+             "| car | test | r* (rad/s) | Iz (kg m^2) | M_max (N m) | rise time (s) | integral bound (rad) | "
+             "window (s) | e_r bound (rad/s) | paper's PID e_r (rad/s) | evdiff's PID e_r (rad/s) | "
+             "largest Iz abs(dr/dt) in the runs (N m) |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in cars:
+        for sc, b in r.step_bounds.items():
+            pub = paper.get((sc, PROPOSED))
+            peak = max(float(np.max(np.abs(np.gradient(run.solution["yaw_rate_radps"], run.solution.t))))
+                       for (s, _), run in r.runs.items() if s == sc) * b.yaw_inertia_kgm2
+            lines.append(f"| `{r.label}` | {sc} | {b.delta_r_radps:.3f} | {b.yaw_inertia_kgm2:g} | "
+                         f"{b.max_yaw_moment_Nm:.0f} | {b.rise_time_s:.4f} | {b.integral_rad:.5f} | {b.window_s:g} | "
+                         f"{b.e_r_radps:.5f} | {'-' if pub is None else f'{pub.e_r:.5f}'} | "
+                         f"{r.runs[(sc, PROPOSED)].row['e_r']:.5f} | {peak:.0f} |")
+    lines.append("")
+    for r in cars:
+        for sc, b in r.step_bounds.items():
+            pub = paper.get((sc, PROPOSED))
+            if pub is None:
+                continue
+            text = (f"`{r.label}`, {SCENARIO_LABELS[sc]}: the paper's proposed e_r = {pub.e_r:.4f} rad/s against a "
+                    f"floor of {b.e_r_radps:.4f} rad/s over evdiff's {b.window_s:g} s window: ")
+            if pub.e_r < b.e_r_radps:
+                text += (f"no controller can reach it on this car ({b.e_r_radps / pub.e_r:.2f} times the paper's "
+                         f"number at the least); it would take a window of at least {b.window_needed_s(pub.e_r):.1f} s "
+                         "to average the unavoidable error down to it, so the paper's mean is over a longer "
+                         "window or its step is not instantaneous, or its car can yaw faster (a larger M_max / Iz) than this one.")
+            else:
+                text += "the bound does not rule it out."
+            others = [c for c in CONTROLLERS if c != PROPOSED and (sc, c) in paper]
+            above = [c for c in others if paper[(sc, c)].e_r >= b.e_r_radps]
+            if above:
+                text += (" The baselines' " + ", ".join(f"{paper[(sc, c)].e_r:.4f}" for c in above)
+                         + " rad/s lie above the floor.")
+            lines += [text, ""]
     return lines
 
 
@@ -195,7 +349,8 @@ def _demand_g(scenario, wheelbase) -> float:
 
 
 def physics_section(vehicle, runs, results, sens) -> list[str]:
-    lines = ["## 5. Why: the physics behind the verdicts", ""]
+    """The physics behind one car's verdicts, written from its runs' numbers (no heading)."""
+    lines = []
     v = runs[(SCENARIOS[0], CONTROLLERS[0])].solution.scenario.speed_mps
     static = static_loads(vehicle)
     fz_rear = float(static[2])
@@ -323,6 +478,12 @@ def physics_section(vehicle, runs, results, sens) -> list[str]:
     failed = [c for c in results if not c.holds]
     if failed:
         lines += ["**The claims not reproduced with these parameters:**", ""]
+        yaw = [c.id for c in failed if c.id in YAW_CLAIMS]
+        if yaw:
+            row = _row(runs, "step-0.1", PROPOSED)
+            lines += [f"{', '.join(f'`{y}`' for y in yaw)} turn on one number: holding beta at zero sets r "
+                      f"(linear model: {r_beta0:.2f} r*; nonlinear 0.1 rad step: {_ratio(row):.3f} r*), while the "
+                      "Ackermann method imposes a yaw rate near r*; see 'Zero side slip fixes the yaw rate'.", ""]
         for c in failed:
             lines.append(f"- `{c.id}`: " + _explain(c, runs, sens, r_beta0))
         lines.append("")
@@ -382,10 +543,7 @@ def _explain(c, runs, sens, r_beta0) -> str:
                 f"{ack['e_r']:.3g} rad/s against equal torque's {et['e_beta']:.3g} rad, {et['e_r']:.3g} rad/s); the "
                 "paper's order needs a diverging Ackermann car, see sine0.13-ack-diverges." + at)
     if c.id in YAW_CLAIMS:
-        row = _row(runs, "step-0.1", PROPOSED)
-        return (f"{c.numbers_text()}. Holding beta at zero sets r (linear model: {r_beta0:.2f} r*; nonlinear "
-                f"0.1 rad step: {_ratio(row):.3f} r*), while the Ackermann method imposes a yaw rate near r*; see "
-                "'Zero side slip fixes the yaw rate'." + at)
+        return f"{c.numbers_text()} (the zero-side-slip yaw rate, above)." + at
     return f"{c.numbers_text()}." + at
 
 
@@ -447,17 +605,23 @@ def _lost_paragraph(lost, sens, fz_rear, demand) -> list[str]:
 
 
 # ---------------------------------------------------------------------------- report
-def estimated_section(runs, estimated) -> list[str]:
-    """Section 7: the paper's controller on estimated side slip, beside its runs on the truth."""
+def estimated_intro() -> list[str]:
+    """What the estimated-side-slip section shows (once, for all cars)."""
     from evdiff.experiments.runs import ESTIMATED
 
     controller, sensors, estimator = ESTIMATED
-    lines = ["## 7. The paper's controller on estimated side slip", "",
-             f"The paper's controller sees the true side slip. No production sensor measures it. Here `{controller}` "
-             f"runs on `{sensors}` sensors (an automotive inertial cluster and wheel-speed sensors with their "
-             f"noise, bias, rate and delay; docs/sensing.md), with the side slip and speed from the `{estimator}` "
-             "estimator, in the paper's four tests (numbers in `estimated_side_slip.csv`).", "",
-             "| test | e_beta, true states | e_beta, estimated | e_r, true states | e_r, estimated | "
+    return [f"The paper's controller sees the true side slip. No production sensor measures it. Here `{controller}` "
+            f"runs on `{sensors}` sensors (an automotive inertial cluster and wheel-speed sensors with their "
+            f"noise, bias, rate and delay; docs/sensing.md), with the side slip and speed from the `{estimator}` "
+            "estimator, in the paper's four tests (numbers in `estimated_side_slip.csv` of each car's folder).", ""]
+
+
+def estimated_table(runs, estimated) -> list[str]:
+    """One car's runs on estimated side slip, beside its runs on the truth."""
+    from evdiff.experiments.runs import ESTIMATED
+
+    controller = ESTIMATED[0]
+    lines = ["| test | e_beta, true states | e_beta, estimated | e_r, true states | e_r, estimated | "
              "RMS / peak error of the estimate (rad) | stable |",
              "|---|---|---|---|---|---|---|"]
     for row in estimated:
@@ -473,93 +637,192 @@ def estimated_section(runs, estimated) -> list[str]:
     return lines
 
 
-def write_report(path, *, vehicle, vehicle_path, runs, table, claims, sensitivity, figures, wall_time_s,
-                 estimated=None) -> Path:
-    """Write REPORT.md (see the module docstring)."""
+def car_heading(car) -> str:
+    return f"### `{car.label}`"
+
+
+def _paper_summary(paper_claims) -> str:
+    decided = {cid: c for cid, c in paper_claims.items() if c is not None}
+    held = [cid for cid, c in decided.items() if c.holds]
+    text = (f"The paper's own Table 2 holds enough numbers to decide {len(decided)} of the {len(paper_claims)} claims "
+            f"by the same criteria; it supports {len(held)} of them"
+            + (f" ({', '.join(f'`{h}`' for h in held)})" if held else ""))
+    failed = [c for c in decided.values() if not c.holds]
+    if failed:
+        text += ", and not " + "; ".join(f"`{c.id}` ({c.numbers_text()})" for c in failed)
+    return text + "."
+
+
+def unique_paragraphs(lines: list[str]) -> list[str]:
+    """The report with every paragraph (a block between blank lines) said once: a block that
+    repeats one above it word for word (two cars with the same numbers) is replaced by a
+    pointer to the first, naming the headings of both."""
+    out, seen, heading, block = [], {}, "the top", []
+
+    def flush():
+        text = "\n".join(block).strip()
+        if text and not text.startswith("#"):
+            if text in seen:
+                first = " ".join(text.split()[:6])
+                out.append(f"(The paragraph beginning \"{first} ...\" reads the same here, under {heading}, "
+                           f"as under {seen[text]}.)")
+            else:
+                seen[text] = heading
+                out.extend(block)
+        else:
+            out.extend(block)
+        block.clear()
+
+    for line in lines:
+        if line.strip() == "":
+            flush()
+            out.append(line)
+        elif line.startswith("#"):
+            flush()
+            heading = line.lstrip("#").strip()
+            out.append(line)
+        else:
+            block.append(line)
+    flush()
+    return out
+
+
+def write_report(path, *, cars, paper_claims, wall_time_s) -> Path:
+    """Write REPORT.md for the cars of :func:`evdiff.experiments.reproduce.reproduce`:
+    results first (Table 2 and the claims beside the paper's, what each car can reach),
+    then the sensitivity, the physics, the figures, estimated side slip, and last the
+    parameters."""
     from evdiff import __version__
 
     path = Path(path)
-    n_ok = sum(1 for c in claims if c.holds)
+    n_sens = [len(r.sensitivity.points) for r in cars if r.sensitivity is not None]
     lines = [
         "# evdiff reproduce: Electric Vehicle Side-Slip Control via Electronic Differential",
         "",
-        f"evdiff {__version__}; vehicle `{vehicle.name}` from `{vehicle_path or 'a Vehicle object'}`; "
-        f"{len(runs)} runs ({len(SCENARIOS)} tests x {len(CONTROLLERS)} methods)"
-        + (f" plus {len(sensitivity.points)} sensitivity points" if sensitivity is not None else "")
-        + f"; run and drawn in {wall_time_s:.1f} s.",
-        "",
-        f"**{n_ok} of {len(claims)} claims of the paper (docs/metrics.md section 6) are reproduced** with these "
-        "parameters" + (": not " + ", ".join(f"`{c.id}`" for c in claims if not c.holds) if n_ok < len(claims) else "")
-        + ". The verdicts follow from the criteria in section 3 applied to this run's numbers (`runs.csv`).",
+        f"evdiff {__version__}; " + ", ".join(f"`{r.label}` ({vehicle_origin(r.vehicle, r.vehicle_path)})"
+                                               for r in cars)
+        + f"; {len(SCENARIOS) * len(CONTROLLERS)} runs per car ({len(SCENARIOS)} tests x {len(CONTROLLERS)} methods)"
+        + (f" plus {n_sens[0]} sensitivity points" if n_sens else "") + f"; run and drawn in {wall_time_s:.1f} s. "
+        "Each car's files are in its own folder (`<car>/runs.csv`, `<car>/figures/` ...).",
         "",
     ]
-    lines += parameters_section(vehicle, vehicle_path)
+    for r in cars:
+        n_ok = sum(1 for c in r.claims if c.holds)
+        lines += [f"**`{r.label}`: {n_ok} of {len(r.claims)} claims of the paper (docs/metrics.md section 6) are "
+                  "reproduced**" + (": not " + ", ".join(f"`{c.id}`" for c in r.claims if not c.holds)
+                                    if n_ok < len(r.claims) else "") + ".", ""]
+    lines += [_paper_summary(paper_claims) + " The verdicts follow from the criteria in section 2 applied to each "
+              "run's numbers (`<car>/runs.csv`) and to the paper's table.", ""]
     lines += [
-        "## 2. Table 2: errors of the three methods (E34-E36)",
+        "## 1. Table 2 beside the paper (E34-E36)",
         "",
         "e_beta = mean |beta| and e_r = mean |r* - r| over the metric window (the 5 s after a step, the 6 s of "
-        "a sine), r* = vx delta / l. The paper's Table 2 lists the 0.1 rad step and the 0.1 sine; the "
-        "comparison is by the ratios of claims table2-beta and table2-yaw. "
+        "a sine), r* = vx delta / l. The paper's Table 2 lists the 0.1 rad step and the 0.1 sine; beside each of "
+        "its numbers stands each car's, with the ratio car / paper. "
         "A lost run (stable = no) is averaged over the part it lived; t_loss is measured from t = 0 "
-        "(the steer starts at 1 s). The same table is in `table2.csv`, all metrics in `runs.csv`.",
+        "(the steer starts at 1 s). The same table is in `table2.csv`, all metrics in `<car>/runs.csv`.",
         "",
     ]
-    lines += table2_markdown(table).rstrip("\n").split("\n")
-    lines += ["", "## 3. The paper's claims", "", "How a claim is decided (thresholds fixed in the code of "
-              "`evdiff.experiments.claims`; no run's numbers feed back into them):", ""]
+    lines += table2_side_by_side(cars).rstrip("\n").split("\n")
+    lines += ["", "## 2. The paper's claims", "", "How a claim is decided (thresholds fixed in the code of "
+              "`evdiff.experiments.claims`; no run's numbers feed back into them). The column "
+              f"\"{PAPER_COLUMN}\" applies the same criterion to the paper's own numbers, where its table holds "
+              "what the criterion reads (its Table 2 runs all keep the car):", ""]
     lines += [f"- {rule}" for rule in C.rules()]
     lines.append("")
-    lines += claims_table(claims)
+    lines += claims_table(cars, paper_claims)
     lines.append("")
+    lines += bounds_section(cars, 3)
     lines += ["## 4. Sensitivity to what the paper does not give", ""]
-    if sensitivity is None:
+    if all(r.sensitivity is None for r in cars):
         lines += ["Not run (`--no-sensitivity`).", ""]
     else:
         lines += [
             "Columns: road_friction_scale / roll_stiffness_front_fraction (the damping split set equal); "
             f"the column marked LKY scales the tyre's cornering stiffness by LKY = {S.LKY_VARIATION:g} at the "
             f"vehicle's own grip and split; the last one, beyond the paper, is dry-asphalt grip "
-            f"({S.SLIP_LIMIT_SCALE:g}) with evdiff's optional wheel-slip limiter on (controllers.slip_limit). Grid: friction {', '.join(f'{x:g}' for x in S.FRICTION_SCALES)} of the "
-            f"rig fit (1.0 = as fitted, mu_y {_rig_mu(vehicle):.2f} at the static rear load; "
+            f"({S.SLIP_LIMIT_SCALE:g}) with evdiff's optional wheel-slip limiter on (controllers.slip_limit). Grid: "
+            f"friction {', '.join(f'{x:g}' for x in S.FRICTION_SCALES)} of the rig fit (1.0 = as fitted; "
             f"{S.ASPHALT_SCALE[0]:g}-{S.ASPHALT_SCALE[1]:g} is nearer a slick on dry asphalt) x front share "
             f"{', '.join(f'{x:g}' for x in S.FRONT_FRACTIONS)}. {CHECK} = claim reproduced at that point "
-            "(same criteria, all 12 runs repeated there; numbers in `sensitivity_runs.csv`).",
+            "(same criteria, all 12 runs repeated there; numbers in `<car>/sensitivity_runs.csv`).",
             "",
         ]
-        lines += sensitivity_matrix(sensitivity, claims)
-        lines.append("")
-    lines += physics_section(vehicle, runs, claims, sensitivity)
+        for r in cars:
+            lines += [car_heading(r), ""]
+            if r.sensitivity is None:
+                lines += ["Not run.", ""]
+                continue
+            lines += [f"Rig grip of `{r.label}`: mu_y {_rig_mu(r.vehicle):.2f} at the static rear load.", ""]
+            lines += sensitivity_matrix(r.sensitivity, r.claims)
+            lines.append("")
+    lines += ["## 5. Why: the physics behind the verdicts", ""]
+    for r in cars:
+        lines += [car_heading(r), ""]
+        lines += physics_section(r.vehicle, r.runs, r.claims, r.sensitivity)
     lines += ["## 6. Figures", "",
               "The analogues of the paper's Figures 6-19: for each test, the signals the paper plots (docs/metrics.md "
-              "section 6), the three methods overlaid; the files are named by test and signal.", "",
-              "| file | shows |", "|---|---|"]
-    for f in figures:
-        lines.append(f"| `figures/{f.file}` | {_cell(f.caption)} |")
-    lines.append("")
-    if estimated:
-        lines += estimated_section(runs, estimated)
-    path.write_text("\n".join(lines) + "\n")
+              "section 6), the three methods overlaid; the files are named by test and signal.", ""]
+    for r in cars:
+        lines += [car_heading(r), "", "| file | shows |", "|---|---|"]
+        lines += [f"| `{r.folder}/figures/{f.file}` | {_cell(f.caption)} |" for f in r.figures]
+        lines.append("")
+    if any(r.estimated for r in cars):
+        lines += ["## 7. The paper's controller on estimated side slip", ""] + estimated_intro()
+        for r in cars:
+            if r.estimated:
+                lines += [car_heading(r), ""] + estimated_table(r.runs, r.estimated)
+    lines += parameters_section(cars, 8)
+    path.write_text("\n".join(unique_paragraphs(lines)) + "\n")
     return path
 
 
-def parse_claims_table(text: str) -> dict[str, str]:
-    """``{claim id: verdict}`` read back from a REPORT.md (for checks)."""
-    out = {}
-    ids = {c.id for c in C.CLAIMS}
+def _rows(text: str):
     for line in text.splitlines():
-        cells = [x.strip() for x in re.split(r"(?<!\\)\|", line)[1:-1]]
-        if len(cells) == 6 and cells[0] in ids:
-            out[cells[0]] = cells[4].strip("*")
+        yield [x.strip() for x in re.split(r"(?<!\\)\|", line)[1:-1]]
+
+
+def parse_claims_table(text: str) -> dict[str, dict[str, str]]:
+    """``{column: {claim id: verdict}}`` read back from a REPORT.md's claims table (for
+    checks): one column per car (its label) and :data:`PAPER_COLUMN` (supports / does not
+    support / does not suffice)."""
+    ids = {c.id for c in C.CLAIMS}
+    header, out = None, {}
+    for cells in _rows(text):
+        if len(cells) > 5 and cells[:2] == ["claim", "test"]:
+            header = [c.strip("`") for c in cells[4:]]
+            out = {h: {} for h in header}
+        elif header and cells and cells[0] in ids and len(cells) == len(header) + 4:
+            for h, v in zip(header, cells[4:]):
+                out[h][cells[0]] = v.strip("*")
     return out
 
 
-def parse_sensitivity_matrix(text: str) -> tuple[list[str], dict[str, list[bool]]]:
-    """(column labels, {claim id: [holds per column]}) read back from a REPORT.md."""
+def section_of(text: str, number: int, label: str | None = None) -> str:
+    """The text of section ``number`` of a REPORT.md, or of its subsection for car ``label``."""
+    start = text.index(f"\n## {number}. ")
+    end = text.find("\n## ", start + 1)
+    part = text[start:end if end >= 0 else len(text)]
+    if label is None:
+        return part
+    head = f"\n### `{label}`\n"
+    i = part.index(head)
+    j = part.find("\n### ", i + 1)
+    return part[i:j if j >= 0 else len(part)]
+
+
+def parse_sensitivity_matrix(text: str, label: str | None = None) -> tuple[list[str], dict[str, list[bool]]]:
+    """(column labels, {claim id: [holds per column]}) read back from a REPORT.md's
+    sensitivity section (of car ``label``; the first car's if None)."""
+    part = section_of(text, 4)
+    if label is not None:
+        part = section_of(text, 4, label)
     ids = {c.id for c in C.CLAIMS}
     labels, rows = [], {}
-    for line in text.splitlines():
-        cells = [x.strip() for x in re.split(r"(?<!\\)\|", line)[1:-1]]
-        if cells and cells[0] == "claim" and len(cells) > 1 and cells[1] != "test":
+    for cells in _rows(part):
+        if cells and cells[0] == "claim" and len(cells) > 1:
+            if labels:
+                break  # the next car's matrix
             labels = [c.replace(" (as run)", "") for c in cells[1:]]
         elif labels and cells and cells[0] in ids and all(x in (CHECK, CROSS) for x in cells[1:]) and len(cells) > 1:
             rows[cells[0]] = [x == CHECK for x in cells[1:]]

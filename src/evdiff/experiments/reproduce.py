@@ -1,44 +1,59 @@
-"""``evdiff reproduce``: the paper's experiments (docs/metrics.md section 6) from end to end. It
-only orchestrates: the tests and methods are :mod:`~evdiff.experiments.paper`, the runs
-and their features :mod:`~evdiff.experiments.runs`, the verdicts
-:mod:`~evdiff.experiments.claims`, then :mod:`~evdiff.experiments.sensitivity`,
+"""``evdiff reproduce``: the paper's experiments (docs/metrics.md section 6, docs/paper.md) from
+end to end, for one car or several side by side. It only orchestrates: the tests and methods
+are :mod:`~evdiff.experiments.paper`, the runs and their features
+:mod:`~evdiff.experiments.runs`, the verdicts :mod:`~evdiff.experiments.claims`, the paper's
+own numbers :mod:`~evdiff.experiments.published`, the reachability bound
+:mod:`~evdiff.experiments.bounds`, then :mod:`~evdiff.experiments.sensitivity`,
 :mod:`~evdiff.experiments.figures` and :mod:`~evdiff.experiments.report`. Nothing else in
 evdiff imports this module but the command line.
 
-``reproduce(out, vehicle)`` runs everything and writes, into ``out``:
+``reproduce(out, vehicles)`` runs everything for each vehicle (default
+:data:`~evdiff.experiments.paper.PAPER_CARS`) and writes, into ``out``:
 
-- ``table2.csv`` / ``table2.md``: scenario, controller, e_beta, e_r, stable, t_loss;
+- ``REPORT.md``: the results of all cars beside the paper's, explained; then the parameters;
+- ``table2.csv`` / ``table2.md``: vehicle, scenario, controller, e_beta, e_r with the paper's
+  value and the ratio evdiff / paper beside each, stable, t_loss;
+- ``paper_claims.json``: each claim decided on the paper's own Table 2 (null: it does not
+  suffice);
+
+and, into ``out/<car>/`` for each car (``<car>`` its name, made unique):
+
 - ``runs.csv``: every metric and feature of every run (what the claims are decided from);
 - ``claims.json``: each claim of docs/metrics.md section 6 with its verdict and numbers;
 - ``sensitivity.csv`` / ``sensitivity_runs.csv``: the claims at each point of the
   sensitivity grid, and the runs they come from (:mod:`evdiff.experiments.sensitivity`);
+- ``estimated_side_slip.csv``: the paper's controller on estimated side slip;
 - ``figures/*.png``: the analogues of the paper's Figures 6-19;
-- ``vehicle-used.yaml``: the vehicle exactly as run; ``REPORT.md``: all of it, explained.
+- ``vehicle-used.yaml``: the vehicle exactly as run.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from evdiff.experiments import bounds as B
 from evdiff.experiments import claims as C
 from evdiff.experiments import figures as F
+from evdiff.experiments import published as P
 from evdiff.experiments import report as R
 from evdiff.experiments import sensitivity as S
-from evdiff.experiments.paper import CONTROLLERS, SCENARIOS
+from evdiff.experiments.paper import CONTROLLERS, PAPER_CARS, SCENARIOS
 from evdiff.experiments.runs import (
-    Progress, estimated_runs, records, run_matrix, runs_frame, table2_frame, table2_markdown,
+    Progress, estimated_runs, records, run_matrix, runs_frame, table2_frame,
 )
 
 
 # ---------------------------------------------------------------------------- the study
 @dataclass
-class ReproduceResult:
-    """What :func:`reproduce` produced (paths are inside ``out_dir``)."""
+class CarResult:
+    """What :func:`reproduce` produced for one car (``folder`` is relative to ``out_dir``)."""
 
-    out_dir: Path
+    label: str
+    folder: str
     vehicle: object
     vehicle_path: Path | None
     runs: dict
@@ -46,6 +61,18 @@ class ReproduceResult:
     claims: list
     sensitivity: object | None
     figures: list
+    estimated: list
+    step_bounds: dict
+
+
+@dataclass
+class ReproduceResult:
+    """What :func:`reproduce` produced (paths are inside ``out_dir``)."""
+
+    out_dir: Path
+    cars: list
+    table2: object
+    paper_claims: dict
     wall_time_s: float
     files: list = field(default_factory=list)
 
@@ -63,67 +90,118 @@ def resolve_vehicle(vehicle) -> tuple[object, Path | None]:
     return car, p.resolve()
 
 
-def count_steps(sensitivity: bool) -> int:
+def vehicle_list(vehicles) -> list:
+    """``vehicles`` as a list: one preset name, path or Vehicle, or a sequence of them; a
+    string may list several, separated by commas."""
+    if vehicles is None:
+        return list(PAPER_CARS)
+    if isinstance(vehicles, (str, Path)) or not hasattr(vehicles, "__iter__"):
+        vehicles = [vehicles]
+    out = []
+    for v in vehicles:
+        if isinstance(v, str):
+            out += [x.strip() for x in v.split(",") if x.strip()]
+        else:
+            out.append(v)
+    return out
+
+
+def resolve_vehicles(vehicles) -> list[tuple[str, object, Path | None]]:
+    """(label, Vehicle, file) for each of ``vehicles`` (see :func:`vehicle_list`), labels
+    unique: the vehicle's name, with -2, -3 ... after a name already taken. Bad input fails
+    here, before any run."""
+    out, taken = [], set()
+    for v in vehicle_list(vehicles):
+        car, path = resolve_vehicle(v)
+        base = re.sub(r"[^\w.-]+", "-", car.name).strip("-") or "vehicle"
+        label, k = base, 2
+        while label in taken:
+            label, k = f"{base}-{k}", k + 1
+        taken.add(label)
+        out.append((label, car, path))
+    return out
+
+
+def count_steps(sensitivity: bool, n_vehicles: int = 1) -> int:
     """Units of work :func:`reproduce` reports through ``progress`` (for a progress bar)."""
-    n = len(SCENARIOS) * len(CONTROLLERS) + len(SCENARIOS) + F.figure_count() + 1  # + the estimated runs
+    n = len(SCENARIOS) * len(CONTROLLERS) + len(SCENARIOS) + F.figure_count()  # + the estimated runs
     if sensitivity:
         n += S.point_count() * len(SCENARIOS) * len(CONTROLLERS)
-    return n
+    return n * n_vehicles + 1
 
 
-def reproduce(out="results", vehicle="fsae-ev", *, sensitivity: bool = True,
-              progress: Progress | None = None) -> ReproduceResult:
-    """Run the paper's four tests with the three methods on ``vehicle`` (a preset name,
-    a YAML path or a Vehicle), evaluate the claims, run the sensitivity study (unless
-    ``sensitivity`` is False), and write the table, the figures and REPORT.md into
-    ``out``."""
+def _vehicle_dump(car, car_path) -> str:
     import yaml
 
     from evdiff.parameters.tyres import shipped_tyre_dir
 
-    t_start = time.perf_counter()
-    car, car_path = resolve_vehicle(vehicle)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    files = []
-
-    runs = run_matrix(car, progress)
-    recs = records(runs)
-    table = table2_frame(runs)
-    table.to_csv(out / "table2.csv", index=False)
-    (out / "table2.md").write_text(table2_markdown(table))
-    runs_frame(runs).to_csv(out / "runs.csv", index=False)
-    claim_results = C.evaluate(recs)
-    (out / "claims.json").write_text(json.dumps([c.as_dict() for c in claim_results], indent=2))
     dump = car.model_dump(exclude={"base_dir"})
     if car.tyre_path().parent.resolve() != shipped_tyre_dir().resolve():
         dump["tyre"]["file"] = str(car.tyre_path())  # so the dump loads from anywhere
-    (out / "vehicle-used.yaml").write_text(
-        f"# the vehicle evdiff reproduce ran (from {car_path or 'a Vehicle object'})\n"
-        + yaml.safe_dump(dump, sort_keys=False))
-    files += ["table2.csv", "table2.md", "runs.csv", "claims.json", "vehicle-used.yaml"]
+    origin = R.vehicle_origin(car, car_path)
+    return f"# the vehicle evdiff reproduce ran ({origin})\n" + yaml.safe_dump(dump, sort_keys=False)
 
+
+def _run_car(label, car, car_path, out: Path, sensitivity: bool, progress) -> CarResult:
+    import pandas as pd
+
+    folder = out / label
+    folder.mkdir(parents=True, exist_ok=True)
+    tag = f"{label}: " if progress is not None else ""
+    runs = run_matrix(car, progress, label=tag)
+    runs_frame(runs).to_csv(folder / "runs.csv", index=False)
+    claim_results = C.evaluate(records(runs))
+    (folder / "claims.json").write_text(json.dumps([c.as_dict() for c in claim_results], indent=2))
+    (folder / "vehicle-used.yaml").write_text(_vehicle_dump(car, car_path))
     sens = None
     if sensitivity:
         sens = S.run_sensitivity(car, progress=progress, reuse=runs)
-        sens.frame().to_csv(out / "sensitivity.csv", index=False)
-        sens.runs_frame().to_csv(out / "sensitivity_runs.csv", index=False)
-        files += ["sensitivity.csv", "sensitivity_runs.csv"]
-
+        sens.frame().to_csv(folder / "sensitivity.csv", index=False)
+        sens.runs_frame().to_csv(folder / "sensitivity_runs.csv", index=False)
     estimated = estimated_runs(car, progress)
+    pd.DataFrame(estimated).to_csv(folder / "estimated_side_slip.csv", index=False)
+    figs = F.make_figures(runs, folder / "figures", progress=progress)
+    m_max = B.max_yaw_moment_Nm(car)
+    bounds = {sc: B.scenario_step_bound(car, runs[(sc, CONTROLLERS[0])].solution.scenario, m_max)
+              for sc in SCENARIOS if sc.startswith("step")}
+    return CarResult(label, label, car, car_path, runs, table2_frame(runs), claim_results, sens, figs, estimated,
+                     bounds)
+
+
+def reproduce(out="results", vehicles=None, *, sensitivity: bool = True,
+              progress: Progress | None = None) -> ReproduceResult:
+    """Run the paper's four tests with the three methods on each of ``vehicles`` (preset
+    names, YAML paths or Vehicles; one or a sequence; default :data:`PAPER_CARS`), evaluate
+    the claims on each car and on the paper's own Table 2, run the sensitivity study (unless
+    ``sensitivity`` is False), and write the tables, the figures and REPORT.md into ``out``."""
+    from evdiff._outdir import check_output_folder
+
     import pandas as pd
 
-    pd.DataFrame(estimated).to_csv(out / "estimated_side_slip.csv", index=False)
-    files.append("estimated_side_slip.csv")
+    t_start = time.perf_counter()
+    out = check_output_folder(out)
+    cars = resolve_vehicles(vehicles)
+    out.mkdir(parents=True, exist_ok=True)
+    results = [_run_car(label, car, path, out, sensitivity, progress) for label, car, path in cars]
 
-    figs = F.make_figures(runs, out / "figures", progress=progress)
-    files += [f"figures/{f.file}" for f in figs]
+    table = pd.concat([P.with_paper(r.table2).assign(vehicle=r.label) for r in results], ignore_index=True)
+    table = table[["vehicle"] + [c for c in table.columns if c != "vehicle"]]
+    table.to_csv(out / "table2.csv", index=False)
+    (out / "table2.md").write_text(R.table2_side_by_side(results))
+    paper_claims = P.claims_on_paper()
+    (out / "paper_claims.json").write_text(json.dumps(
+        {cid: (None if c is None else c.as_dict()) for cid, c in paper_claims.items()}, indent=2))
+    files = ["table2.csv", "table2.md", "paper_claims.json"]
+    for r in results:
+        files += [f"{r.folder}/{f}" for f in ("runs.csv", "claims.json", "vehicle-used.yaml",
+                                              "estimated_side_slip.csv")]
+        if r.sensitivity is not None:
+            files += [f"{r.folder}/sensitivity.csv", f"{r.folder}/sensitivity_runs.csv"]
+        files += [f"{r.folder}/figures/{f.file}" for f in r.figures]
     wall = time.perf_counter() - t_start
-    R.write_report(out / "REPORT.md", vehicle=car, vehicle_path=car_path, runs=runs, table=table,
-                   claims=claim_results, sensitivity=sens, figures=figs, wall_time_s=wall, estimated=estimated)
+    R.write_report(out / "REPORT.md", cars=results, paper_claims=paper_claims, wall_time_s=wall)
     files.append("REPORT.md")
     if progress is not None:
         progress("REPORT.md")
-    return ReproduceResult(out_dir=out, vehicle=car, vehicle_path=car_path, runs=runs, table2=table,
-                           claims=claim_results, sensitivity=sens, figures=figs,
+    return ReproduceResult(out_dir=out, cars=results, table2=table, paper_claims=paper_claims,
                            wall_time_s=time.perf_counter() - t_start, files=files)
