@@ -1,6 +1,7 @@
-"""``evdiff reproduce`` end to end (once per module): the files exist and are complete, no
-NaN reaches a table, and every verdict REPORT.md prints follows from the run's numbers
-(recomputed here from runs.csv / sensitivity_runs.csv, not read from the report)."""
+"""``evdiff reproduce`` end to end (once per module with the default car, once with two cars
+and no sensitivity): the files exist and are complete, no NaN reaches evdiff's columns, and
+every verdict REPORT.md prints follows from the run's numbers (recomputed here from runs.csv /
+sensitivity_runs.csv, not read from the report)."""
 
 from __future__ import annotations
 
@@ -16,7 +17,8 @@ from evdiff.experiments import claims as C
 from evdiff.experiments import figures as F
 from evdiff.experiments import report as R
 from evdiff.experiments import sensitivity as S
-from evdiff.experiments.paper import CONTROLLERS, SCENARIOS, TABLE2_COLUMNS
+from evdiff.experiments import published as P
+from evdiff.experiments.paper import CONTROLLERS, PAPER_CARS, SCENARIOS, TABLE2_COLUMNS
 from evdiff.experiments.runs import records_from_frame
 from evdiff.parameters.vehicle import PRESET_DIR, load_vehicle
 
@@ -36,20 +38,46 @@ def report(results):
     return (results[0] / "REPORT.md").read_text()
 
 
+CAR = PAPER_CARS[0]
+
+
 def test_table2_csv(results):
     df = pd.read_csv(results[0] / "table2.csv")
-    assert list(df.columns) == list(TABLE2_COLUMNS)
+    assert set(df.columns) == {"vehicle", *TABLE2_COLUMNS, "e_beta_paper", "e_beta_ratio", "e_r_paper", "e_r_ratio"}
+    assert list(df.vehicle.unique()) == list(PAPER_CARS)
     assert len(df) == len(SCENARIOS) * len(CONTROLLERS) == 12
     assert set(zip(df.scenario, df.controller)) == {(s, c) for s in SCENARIOS for c in CONTROLLERS}
-    assert not df.isna().any().any()
+    assert not df[list(TABLE2_COLUMNS)].isna().any().any()
     assert df["stable"].dtype == bool
     assert all(math.isfinite(x) for x in df["t_loss"])
     assert all(math.isfinite(x) and x >= 0 for x in pd.concat([df["e_beta"], df["e_r"]]))
     assert all((t == -1.0) == s for t, s in zip(df["t_loss"], df["stable"]))
 
 
+def test_table2_paper_column_and_ratio(results):
+    """The paper's column holds the published Table 2 (read here from the shipped file with
+    the csv module, not pandas' reader) exactly where the paper gives a number, and the
+    ratio is evdiff's value over it."""
+    import csv
+
+    rows = [r for r in csv.reader(line for line in P.TABLE2_FILE.read_text().splitlines()
+                                  if not line.startswith("#"))]
+    head, published = rows[0], {(r[0], r[1]): r for r in rows[1:]}
+    df = pd.read_csv(results[0] / "table2.csv")
+    for row in df.itertuples():
+        pub = published.get((row.scenario, row.controller))
+        for m, col in (("e_beta", "e_beta_rad"), ("e_r", "e_r_radps")):
+            paper, ratio = getattr(row, f"{m}_paper"), getattr(row, f"{m}_ratio")
+            if pub is None:
+                assert math.isnan(paper) and math.isnan(ratio)
+            else:
+                assert paper == float(pub[head.index(col)])
+                assert ratio == pytest.approx(getattr(row, m) / paper, rel=1e-12)
+    assert df["e_r_paper"].notna().sum() == len(published) == 6
+
+
 def test_runs_csv_agrees_with_table2(results):
-    runs = pd.read_csv(results[0] / "runs.csv")
+    runs = pd.read_csv(results[0] / CAR / "runs.csv")
     table = pd.read_csv(results[0] / "table2.csv")
     assert len(runs) == 12
     assert not runs.isna().any().any()
@@ -63,10 +91,13 @@ def test_table2_md_in_report(results, report):
     md = (results[0] / "table2.md").read_text()
     assert md.count("\n") == 14  # header, rule, 12 rows
     assert md.strip() in report
+    df = pd.read_csv(results[0] / "table2.csv").set_index(["scenario", "controller"])
+    row = df.loc[("step-0.1", "side-slip-pid")]
+    assert f"| {row.e_r_paper:.5f} | {row.e_r:.5f} ({row.e_r_ratio:.2f}x) |" in md
 
 
 def test_figures(results):
-    folder = results[0] / "figures"
+    folder = results[0] / CAR / "figures"
     expected = {f"{sc}_{sig}.png" for sc in SCENARIOS for sig, _ in F.SIGNALS}
     assert len(expected) == F.figure_count() == 16
     assert {p.name for p in folder.glob("*.png")} == expected
@@ -76,31 +107,37 @@ def test_figures(results):
 
 
 def test_report_has_every_claim_and_section(report):
-    verdicts = R.parse_claims_table(report)
+    table = R.parse_claims_table(report)
+    assert set(table) == {R.PAPER_COLUMN, *PAPER_CARS}
+    verdicts = table[CAR]
     assert set(verdicts) == {c.id for c in C.CLAIMS}
     assert set(verdicts.values()) <= {"reproduced", "not reproduced"}
-    for heading in ("## 1. Parameters used", "## 2. Table 2", "## 3. The paper's claims", "## 4. Sensitivity",
-                    "## 5. Why", "## 6. Figures"):
-        assert heading in report
+    headings = ("## 1. Table 2", "## 2. The paper's claims", "## 3. What each car can reach", "## 4. Sensitivity",
+                "## 5. Why", "## 6. Figures", "## 7. The paper's controller", "## 8. Parameters used")
+    at = [report.index(h) for h in headings]
+    assert at == sorted(at)  # results first, the parameters last
     assert not re.search(r"\bnan\b", report, re.IGNORECASE)  # no NaN anywhere
     assert "chassis.mass_kg" in report and "paper (Table 1)" in report and "chosen" in report
     for sc in SCENARIOS:
         for sig, _ in F.SIGNALS:
-            assert f"figures/{sc}_{sig}.png" in report
+            assert f"{CAR}/figures/{sc}_{sig}.png" in report
 
 
 def test_report_verdicts_follow_from_numbers(results, report):
-    recs = records_from_frame(pd.read_csv(results[0] / "runs.csv"))
+    recs = records_from_frame(pd.read_csv(results[0] / CAR / "runs.csv"))
     expected = {c.id: c.verdict for c in C.evaluate(recs)}
-    assert R.parse_claims_table(report) == expected
+    table = R.parse_claims_table(report)
+    assert table[CAR] == expected
     n_ok = sum(v == "reproduced" for v in expected.values())
-    assert f"**{n_ok} of {len(expected)} claims" in report
+    assert f"**`{CAR}`: {n_ok} of {len(expected)} claims" in report
+    on_paper = P.claims_on_paper()
+    assert table[R.PAPER_COLUMN] == {cid: R._paper_verdict(c) for cid, c in on_paper.items()}
 
 
 def test_some_verdicts_directly_from_table2(results, report):
     """Independent of claims.py: the verdicts that only need table2.csv."""
     df = pd.read_csv(results[0] / "table2.csv").set_index(["scenario", "controller"])
-    verdicts = R.parse_claims_table(report)
+    verdicts = R.parse_claims_table(report)[CAR]
 
     def best(sc, metric):
         rows = [(not df.loc[(sc, c), "stable"], df.loc[(sc, c), metric], c) for c in CONTROLLERS]
@@ -120,12 +157,12 @@ def test_some_verdicts_directly_from_table2(results, report):
 
 def test_sensitivity_table(results, report):
     out = results[0]
-    labels, matrix = R.parse_sensitivity_matrix(report)
+    labels, matrix = R.parse_sensitivity_matrix(report, CAR)
     points = S.grid(load_vehicle("fsae-ev"))
     assert labels == [p.label for p in points]
     assert set(matrix) == {c.id for c in C.CLAIMS}
     assert all(len(v) == len(points) for v in matrix.values())
-    runs = pd.read_csv(out / "sensitivity_runs.csv")
+    runs = pd.read_csv(out / CAR / "sensitivity_runs.csv")
     assert not runs.isna().any().any()
     assert len(runs) == 12 * len(points)
     for i, p in enumerate(points):
@@ -133,7 +170,7 @@ def test_sensitivity_table(results, report):
             columns=["point", "road_friction_scale", "front_fraction", "lky", "slip_limit"]))
         got = {c.id: c.holds for c in C.evaluate(recs)}
         assert {cid: col[i] for cid, col in matrix.items()} == got, p.label
-    long = pd.read_csv(out / "sensitivity.csv")
+    long = pd.read_csv(out / CAR / "sensitivity.csv")
     assert len(long) == len(points) * len(C.CLAIMS)
     for row in long.itertuples():
         assert matrix[row.claim][labels.index(row.point)] == bool(row.holds)
@@ -141,35 +178,120 @@ def test_sensitivity_table(results, report):
     own = [p for p in points if S.is_own_point(p, load_vehicle("fsae-ev"))]
     assert len(own) == 1
     j = points.index(own[0])
-    main = {c: v == "reproduced" for c, v in R.parse_claims_table(report).items()}
+    main = {c: v == "reproduced" for c, v in R.parse_claims_table(report)[CAR].items()}
     assert {cid: col[j] for cid, col in matrix.items()} == main
 
 
 def test_terminal_summary(results):
     stdout = results[1].stdout
-    assert "claims reproduced" in stdout and "Table 2" in stdout
+    assert "claims reproduced" in stdout and "Table 2" in stdout and "paper" in stdout
     for sc in SCENARIOS:
         assert sc in stdout
 
 
-def test_user_vehicle_file(tmp_path):
+def _paragraphs(report: str) -> list[str]:
+    return [b.strip() for b in report.split("\n\n") if b.strip() and not b.strip().startswith("#")]
+
+
+def _assert_no_machine_path(report: str, *folders) -> None:
+    from pathlib import Path
+
+    for folder in (PRESET_DIR, Path.cwd(), Path.home(), *folders):
+        assert str(Path(folder).resolve()) not in report and str(folder) not in report, folder
+    assert not re.search(r"(?<![\w.])/(tmp|home|work|usr|root)/", report)
+
+
+def test_report_no_machine_path_no_repeated_paragraph(results, report):
+    """The default report names its car without a path of the machine and says every
+    paragraph once."""
+    _assert_no_machine_path(report, results[0])
+    paras = _paragraphs(report)
+    assert len(paras) == len(set(paras))
+
+
+@pytest.fixture(scope="module")
+def two_cars(tmp_path_factory):
+    """The preset and a user's copy of it with an edited mass, side by side (no sensitivity:
+    the second car adds only its 12 + 4 runs and its figures)."""
+    tmp = tmp_path_factory.mktemp("two-cars")
     text = (PRESET_DIR / "fsae-ev.yaml").read_text()
-    text, n = re.subn(r"mass_kg: 318\.0 *#[^\n]*", "mass_kg: 300.0  # weighed with the new battery", text)
+    text, n = re.subn(r"mass_kg: 318\.0 *#[^\n]*", "mass_kg: 300.0  # Table 1; weighed with the new battery", text)
     assert n == 1
-    path = tmp_path / "my-car.yaml"
+    path = tmp / "my-car.yaml"
     path.write_text(text)
-    out = tmp_path / "res"
-    res = runner.invoke(app, ["reproduce", "--vehicle", str(path), "--out", str(out), "--no-sensitivity"])
+    out = tmp / "res"
+    res = runner.invoke(app, ["reproduce", "--vehicle", f"fsae-ev,{path}", "--out", str(out), "--no-sensitivity"])
     assert res.exit_code == 0, res.output
-    report = (out / "REPORT.md").read_text()
-    assert str(path.resolve()) in report
-    assert "weighed with the new battery" in report and "fsae-ev preset: 318.0" in report
-    assert "Not run (`--no-sensitivity`)" in report
+    return tmp, out, (out / "REPORT.md").read_text()
+
+
+def test_two_cars_side_by_side(two_cars):
+    """Both cars' results stand beside the paper's, each verdict follows from that car's own
+    runs.csv, and the second car (same name) gets a label of its own."""
+    _, out, report = two_cars
     df = pd.read_csv(out / "table2.csv")
-    assert len(df) == 12 and not df.isna().any().any()
-    recs = records_from_frame(pd.read_csv(out / "runs.csv"))
-    assert R.parse_claims_table(report) == {c.id: c.verdict for c in C.evaluate(recs)}
-    assert not (out / "sensitivity.csv").exists()
+    assert list(df.vehicle.unique()) == ["fsae-ev", "fsae-ev-2"] and len(df) == 24
+    table = R.parse_claims_table(report)
+    assert set(table) == {R.PAPER_COLUMN, "fsae-ev", "fsae-ev-2"}
+    for label in ("fsae-ev", "fsae-ev-2"):
+        recs = records_from_frame(pd.read_csv(out / label / "runs.csv"))
+        assert table[label] == {c.id: c.verdict for c in C.evaluate(recs)}
+        assert len(list((out / label / "figures").glob("*.png"))) == F.figure_count()
+    heavy = df[df.vehicle == "fsae-ev"].set_index(["scenario", "controller"])
+    light = df[df.vehicle == "fsae-ev-2"].set_index(["scenario", "controller"])
+    assert (heavy["e_beta"] != light["e_beta"]).any()  # the mass reached the second car's runs
+    assert "Not run (`--no-sensitivity`)" in report
+    assert not (out / "fsae-ev" / "sensitivity.csv").exists()
+
+
+def test_origin_column_of_an_edited_file(two_cars):
+    """A user's edited mass shows as changed from the shipped preset, although the comment
+    copied from the preset still says "Table 1"; the preset's own row says paper."""
+    _, _, report = two_cars
+    row = next(line for line in report.splitlines() if line.startswith("| `chassis.mass_kg` |"))
+    cells = [c.strip() for c in row.split("|")[1:-1]]
+    assert cells[1:5] == ["318.0", "paper (Table 1)", "300.0", "changed from preset `fsae-ev` (318.0)"]
+    assert "weighed with the new battery" in cells[5]
+    yaw = next(line for line in report.splitlines() if line.startswith("| `chassis.yaw_inertia_kgm2` |"))
+    assert yaw.count("paper (Table 1)") == 2
+
+
+def test_two_car_report_no_machine_path_no_repeated_paragraph(two_cars):
+    tmp, _, report = two_cars
+    _assert_no_machine_path(report, tmp)
+    assert "the file `my-car.yaml`" in report and "the shipped preset `fsae-ev`" in report
+    paras = _paragraphs(report)
+    assert len(paras) == len(set(paras))
+
+
+def test_repeated_paragraph_replaced_by_a_pointer():
+    """A paragraph two cars share word for word is written once; the second place points to
+    the first by its headings; different paragraphs are left alone."""
+    lines = ["## 5. Why", "", "### `a`", "", "Same text.", "", "Own text a.", "", "### `b`", "", "Same text.", "",
+             "Own text b.", ""]
+    out = R.unique_paragraphs(lines)
+    text = "\n".join(out)
+    paras = _paragraphs(text)
+    assert paras.count("Same text.") == 1 and "Own text a." in paras and "Own text b." in paras
+    assert len(paras) == len(set(paras))
+    assert 'under `b`, as under `a`' in text
+
+
+def test_vehicle_list_forms():
+    """--vehicle repeated, a comma list, one name or nothing (the paper's cars)."""
+    from evdiff.experiments.reproduce import vehicle_list
+
+    assert vehicle_list(None) == list(PAPER_CARS)
+    assert vehicle_list("fsae-ev") == ["fsae-ev"]
+    assert vehicle_list(["fsae-ev, fsae-ev-lsd", "x.yaml"]) == ["fsae-ev", "fsae-ev-lsd", "x.yaml"]
+
+
+def test_output_folder_checked_first(tmp_path):
+    """An --out that is a file fails with one line before any run."""
+    target = tmp_path / "file"
+    target.write_text("")
+    res = runner.invoke(app, ["reproduce", "--out", str(target), "--no-sensitivity"])
+    assert res.exit_code == 2 and res.stderr.startswith("error: ") and "not a folder" in res.stderr
 
 
 def test_bad_vehicle(tmp_path):
@@ -184,7 +306,7 @@ def test_the_paper_controller_on_estimated_side_slip(results, report):
     Table 2 run's own number."""
     from evdiff.simulation import Simulation
 
-    est = pd.read_csv(results[0] / "estimated_side_slip.csv")
+    est = pd.read_csv(results[0] / CAR / "estimated_side_slip.csv")
     assert list(est["scenario"]) == ["step-0.1", "step-0.12", "sine-0.1", "sine-0.13"]
     sol = Simulation("fsae-ev", "side-slip-pid", "step-0.1", sensors="automotive", estimator="ekf").solve()
     assert est["e_beta"][0] == pytest.approx(sol.metrics()["e_beta"], rel=1e-12)

@@ -19,7 +19,7 @@ def _summary(console, result) -> None:
 
     cars = result.cars
     table = Table(title="Table 2 analogue beside the paper's (x = car / paper)")
-    table.add_column("test")
+    table.add_column("test", no_wrap=True)
     table.add_column("method")
     for m, unit in (("e_beta", "rad"), ("e_r", "rad/s")):
         table.add_column(f"{m} paper ({unit})", justify="right")
