@@ -7,8 +7,8 @@ ellipse, so abs(Fxb_i, Fyb_i) <= mu_max(Fz_i) Fz_i with mu_max = max(mu_x, mu_y)
 Formula's peak coefficients at that load (camber only lowers mu_y), and the moment of wheel
 i is at most rho_i mu_max(Fz_i) Fz_i, rho_i = sqrt(x_i^2 + y_i^2) its distance from the
 mass centre. The loads may be shared out in any way that sums to m g (the model has no
-downforce, model.md section 3.8): M_max is the largest sum over every such share, found
-by scipy's SLSQP from several starts.
+downforce, model.md section 3.8): M_max is the largest sum over every such share
+(:func:`max_yaw_moment_Nm`).
 
 After an instantaneous step of r* at t0 from a yaw rate r0 (Delta = r* - r0 > 0), r(t) <=
 r0 + M_max (t - t0) / Iz, so abs(r* - r) >= Delta - M_max (t - t0) / Iz until that reaches
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from evdiff.models.vehicle import G, static_loads
+from evdiff.models.vehicle import G
 
 
 def wheel_lever_arms_m(vehicle) -> np.ndarray:
@@ -49,26 +49,39 @@ def peak_tyre_force_N(vehicle, fz) -> np.ndarray:
     return np.maximum(np.atleast_1d(mux), np.atleast_1d(muy)) * fz
 
 
+LOAD_GRID_POINTS = 1000
+"""Steps of m g in :func:`max_yaw_moment_Nm`'s load grid (about 3 N for the 318 kg car); the
+grid's error is added to the result, so it stays an upper bound."""
+
+
+def _max_plus(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """c[k] = max over j <= k of a[j] + b[k - j] (the best split of k grid steps)."""
+    n = len(a)
+    j = np.arange(n)
+    k = j[:, None]
+    pair = np.where(j[None, :] <= k, a[None, :] + b[np.clip(k - j[None, :], 0, n - 1)], -np.inf)
+    return pair.max(axis=1)
+
+
 def max_yaw_moment_Nm(vehicle) -> float:
     """M_max: the largest yaw moment about the mass centre the four tyres can produce
-    together, over every share of the weight m g among the wheels (module docstring)."""
-    from scipy.optimize import minimize
+    together, over every share of the weight m g among the wheels (module docstring).
 
+    The share is searched exactly on a grid of :data:`LOAD_GRID_POINTS` steps of m g (a
+    max-plus split over the wheels, since the moment is a sum of one term per wheel), and
+    the grid's error, at most the steepest slope of a wheel's term times one step per
+    wheel, is added: the result is an upper bound, whatever the shape of mu_max(Fz) Fz."""
     rho = wheel_lever_arms_m(vehicle)
     weight = vehicle.chassis.mass_kg * G
-
-    def moment(fz):
-        return float(np.sum(rho * peak_tyre_force_N(vehicle, fz)))
-
-    starts = [static_loads(vehicle), np.full(4, weight / 4)]
-    starts += [np.where(np.arange(4) == i, 0.7 * weight, 0.1 * weight) for i in range(4)]
-    best = max(moment(s) for s in starts)
-    for s in starts:
-        res = minimize(lambda f: -moment(f) / weight, s, method="SLSQP", bounds=[(0.0, weight)] * 4,
-                       constraints=[{"type": "eq", "fun": lambda f: (np.sum(f) - weight) / weight}])
-        if res.success and abs(np.sum(res.x) - weight) < 1e-6 * weight:
-            best = max(best, moment(res.x))
-    return best
+    fz = np.linspace(0.0, weight, LOAD_GRID_POINTS + 1)
+    force = peak_tyre_force_N(vehicle, fz)
+    terms = [r * force for r in rho]
+    best = terms[0]
+    for term in terms[1:]:
+        best = _max_plus(best, term)
+    step = fz[1] - fz[0]
+    slope = float(np.max(np.abs(np.diff(force)))) / step
+    return float(best[-1] + np.sum(rho) * slope * step)
 
 
 @dataclass(frozen=True)
