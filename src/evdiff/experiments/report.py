@@ -348,8 +348,10 @@ def _demand_g(scenario, wheelbase) -> float:
     return scenario.speed_mps ** 2 * abs(scenario.amplitude_rad) / wheelbase / G
 
 
-def physics_section(vehicle, runs, results, sens) -> list[str]:
-    """The physics behind one car's verdicts, written from its runs' numbers (no heading)."""
+def physics_section(vehicle, runs, results, sens, label: str | None = None) -> list[str]:
+    """The physics behind one car's verdicts, written from its runs' numbers (no heading;
+    ``label`` names the car in the lead-ins of its lists)."""
+    who = f"`{label}`" if label else "this car"
     lines = []
     v = runs[(SCENARIOS[0], CONTROLLERS[0])].solution.scenario.speed_mps
     static = static_loads(vehicle)
@@ -477,7 +479,7 @@ def physics_section(vehicle, runs, results, sens) -> list[str]:
     # (e) the claims that fail here
     failed = [c for c in results if not c.holds]
     if failed:
-        lines += ["**The claims not reproduced with these parameters:**", ""]
+        lines += [f"**The claims {who} does not reproduce:**", ""]
         yaw = [c.id for c in failed if c.id in YAW_CLAIMS]
         if yaw:
             row = _row(runs, "step-0.1", PROPOSED)
@@ -491,7 +493,7 @@ def physics_section(vehicle, runs, results, sens) -> list[str]:
     # (f) the lost runs, anywhere in the study
     lost = _lost_rows(sens.runs) if sens is not None else _lost_rows({"as run": runs})
     if lost:
-        lines += _lost_paragraph(lost, sens, fz_rear, (min(demand.values()), max(demand.values())))
+        lines += _lost_paragraph(lost, sens, fz_rear, (min(demand.values()), max(demand.values())), who)
     return lines
 
 
@@ -547,9 +549,9 @@ def _explain(c, runs, sens, r_beta0) -> str:
     return f"{c.numbers_text()}." + at
 
 
-def _lost_paragraph(lost, sens, fz_rear, demand) -> list[str]:
+def _lost_paragraph(lost, sens, fz_rear, demand, who="this car") -> list[str]:
     lines = [
-        "**The runs lost in the study** (all grid points; t after the steer onset; the inner driven wheel at the "
+        f"**The runs of {who} lost in the study** (all grid points; t after the steer onset; the inner driven wheel at the "
         "loss: load per unit of static load, slip ratio, motor torque and the torque its load could carry, "
         "mu_x Fz R; the largest load-weighted friction use of the rear tyres):",
         "",
@@ -759,7 +761,7 @@ def write_report(path, *, cars, paper_claims, wall_time_s) -> Path:
     lines += ["## 5. Why: the physics behind the verdicts", ""]
     for r in cars:
         lines += [car_heading(r), ""]
-        lines += physics_section(r.vehicle, r.runs, r.claims, r.sensitivity)
+        lines += physics_section(r.vehicle, r.runs, r.claims, r.sensitivity, r.label)
     lines += ["## 6. Figures", "",
               "The analogues of the paper's Figures 6-19: for each test, the signals the paper plots (docs/metrics.md "
               "section 6), the three methods overlaid; the files are named by test and signal.", ""]
