@@ -109,12 +109,12 @@ def reference_preset(vehicle, vehicle_path) -> str:
     return PAPER_CARS[0]
 
 
-def parameter_origins(vehicle, vehicle_path) -> dict[str, tuple[object, str, str]]:
-    """``{dotted key: (value, origin, reason)}`` of a car. The origin compares the value with
+def parameter_origins(vehicle, vehicle_path) -> dict[str, tuple[object, str, str, str]]:
+    """``{dotted key: (value, origin, reason, file note)}`` of a car. The origin compares the value with
     the shipped preset (:func:`reference_preset`): "changed from preset `p` (its value)",
     else what the preset's file says of it: "paper (Table 1)" or "chosen" (with the preset's
-    reason), or "not stated in the preset". The reason is the preset's, and the car's own
-    file's where that says something else."""
+    reason), or "not stated in the preset". The reason is the preset's; the file note is the
+    car's own file's comment where that says something else."""
     from evdiff.parameters.vehicle import PRESET_DIR, load_vehicle
 
     name = reference_preset(vehicle, vehicle_path)
@@ -138,10 +138,8 @@ def parameter_origins(vehicle, vehicle_path) -> dict[str, tuple[object, str, str
             origin = "chosen"
         else:
             origin = "not stated in the preset"
-        reason = comment
-        if own.get(key) and own[key] != comment:
-            reason = (f"{comment}; the file: {own[key]}" if comment else f"the file: {own[key]}")
-        out[key] = (value, origin, reason)
+        file_note = own[key] if own.get(key) and own[key] != comment else ""
+        out[key] = (value, origin, comment, file_note)
     return out
 
 
@@ -151,21 +149,22 @@ def parameters_section(cars, number: int) -> list[str]:
     keys = list(dict.fromkeys(k for o in per_car for k in o))
     lines = [f"## {number}. Parameters used", ""]
     for r, o in zip(cars, per_car):
-        n_paper = sum(1 for _, origin, _ in o.values() if origin == "paper (Table 1)")
-        n_changed = sum(1 for _, origin, _ in o.values() if origin.startswith("changed"))
+        n_paper = sum(1 for _, origin, _, _ in o.values() if origin == "paper (Table 1)")
+        n_changed = sum(1 for _, origin, _, _ in o.values() if origin.startswith("changed"))
         lines.append(f"- `{r.label}`: {vehicle_origin(r.vehicle, r.vehicle_path)} (dump: `{r.folder}/vehicle-used.yaml`), "
                      f"compared with the preset `{reference_preset(r.vehicle, r.vehicle_path)}`: {n_paper} values are "
-                     f"the paper's Table 1, {n_changed} differ from the preset. Source: {_cell(r.vehicle.source)}.")
+                     f"the paper's Table 1, {n_changed} changed from the preset. Source: {_cell(r.vehicle.source)}.")
     lines += ["", "The other values are chosen, with the reason the preset gives beside each (the paper does not "
               "give them).", "",
               "| parameter | " + " | ".join(f"`{r.label}` | origin" for r in cars) + " | reason given |",
               "|---|" + "---|---|" * len(cars) + "---|"]
     for key in keys:
-        entries = [o.get(key, (None, "-", "")) for o in per_car]
-        if all(v is None and not reason for v, _, reason in entries):
+        entries = [o.get(key, (None, "-", "", "")) for o in per_car]
+        if all(v is None and not reason for v, _, reason, _ in entries):
             continue  # an optional part no car has (a motor slot, a differential)
-        reasons = list(dict.fromkeys(reason for _, _, reason in entries if reason))
-        cells = " | ".join(f"{_cell(v)} | {_cell(origin)}" for v, origin, _ in entries)
+        reasons = list(dict.fromkeys(reason for _, _, reason, _ in entries if reason))
+        reasons += [f"`{r.label}`'s file: {note}" for r, (_, _, _, note) in zip(cars, entries) if note]
+        cells = " | ".join(f"{_cell(v)} | {_cell(origin)}" for v, origin, _, _ in entries)
         lines.append(f"| `{key}` | {cells} | {_cell(' / '.join(reasons)) or '-'} |")
     lines.append("")
     return lines
