@@ -1,5 +1,21 @@
 """Errors evdiff raises for bad input. Each message names the file, the field or line,
-and what is wrong, so the user can fix the input without reading a traceback."""
+and what is wrong, so the user can fix the input without reading a traceback; it quotes
+at most :data:`QUOTE_CHARS` characters of the input at fault (:func:`quote`)."""
+
+QUOTE_CHARS = 40
+"""Most characters of an input an error message quotes: the offending token, never a line
+of a file that may be anything (``evdiff tyre /etc/passwd``) or a whole section."""
+
+
+def quote(value, limit: int = QUOTE_CHARS) -> str:
+    """``repr`` of ``value`` cut to ``limit`` characters; a mapping or a list is described
+    by its size, never printed (an alias-expanded one may hold 10^9 values)."""
+    if isinstance(value, dict):
+        return f"a mapping of {len(value)} keys"
+    if isinstance(value, (list, tuple)):
+        return f"a list of {len(value)} values"
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class EvdiffInputError(ValueError):
@@ -28,3 +44,12 @@ class SweepSpecError(EvdiffInputError):
 
 class ManeuverError(EvdiffInputError):
     """A test manoeuvre cannot be run as asked (an unknown name, an option out of range)."""
+
+
+class RunSizeError(EvdiffInputError):
+    """A run that cannot be made as asked: too few samples, or a log too large to allocate."""
+
+
+class InputWarning(UserWarning):
+    """An input evdiff reads but that is probably not what was meant (a .tir key given
+    twice, a .tir key it does not know): names the file and the line."""

@@ -11,7 +11,7 @@ import pytest
 from evdiff.errors import EvdiffInputError, TirError
 from evdiff.parameters.tyres import shipped_tyre_path
 from evdiff.tyre import MagicFormula, read_tir
-from evdiff.tyre.coefficients import DEFAULTS, NAMES
+from evdiff.tyre.coefficients import DEFAULTS, NAMES, NEEDED
 
 MINIMAL = """\
 [MODEL]
@@ -22,6 +22,19 @@ UNLOADED_RADIUS = 0.3
 NOMPRES = 200000
 [VERTICAL]
 FNOMIN = 4000
+"""
+
+# the coefficients without which the evaluator gives no force (coefficients.NEEDED)
+FORCES = """\
+[LONGITUDINAL_COEFFICIENTS]
+PCX1 = 1.6
+PDX1 = 2.5
+PKX1 = 50
+[LATERAL_COEFFICIENTS]
+PCY1 = 1.5
+PDY1 = 2.5
+PKY1 = -50
+PKY2 = 2
 """
 
 
@@ -85,7 +98,7 @@ def test_comments_quotes_and_case(tmp_path):
 
 
 def test_blank_value_is_missing_and_takes_the_default(tmp_path):
-    text = MINIMAL + "ROAD_INCREMENT =\n[LATERAL_COEFFICIENTS]\nPKY4 =    $ blank\nPKY1 = -20\n"
+    text = MINIMAL + FORCES.replace("PKY1 = -50", "PKY4 =    $ blank\nPKY1 = -20") + "[MODEL]\nROAD_INCREMENT =\n"
     tir = read_tir(write(tmp_path, text))
     assert "ROAD_INCREMENT" not in tir
     assert "PKY4" not in tir
@@ -95,22 +108,24 @@ def test_blank_value_is_missing_and_takes_the_default(tmp_path):
 
 
 def test_defaults_for_a_minimal_file(tmp_path):
-    tir = read_tir(write(tmp_path, MINIMAL))
+    """A file with the required data and the force coefficients of NEEDED gets MF-Tyre's
+    defaults for everything else (one without NEEDED is refused: tests/inputs)."""
+    tir = read_tir(write(tmp_path, MINIMAL + FORCES))
     coeffs = tir.coefficients()
     assert set(coeffs) == set(NAMES)
     assert coeffs["INFLPRES"] == 200000.0  # taken from NOMPRES
     for name in NAMES:
-        if name in ("FNOMIN", "UNLOADED_RADIUS", "NOMPRES", "INFLPRES"):
+        if name in ("FNOMIN", "UNLOADED_RADIUS", "NOMPRES", "INFLPRES") or name in NEEDED:
             continue
         assert coeffs[name] == DEFAULTS[name], name
     scaling = [n for n in NAMES if n.startswith("L") and n not in ("LONGVL", "LMUV")]
     assert all(coeffs[n] == 1.0 for n in scaling)
     assert coeffs["LMUV"] == 0.0
     assert coeffs["PKY4"] == 2.0
-    assert coeffs["PKY1"] == 0.0 and coeffs["QBZ1"] == 0.0
+    assert coeffs["PKY3"] == 0.0 and coeffs["QBZ1"] == 0.0
     assert coeffs["LONGVL"] == 16.7
     assert tir.tyre_side == "left"
-    # an all-zero tyre is still finite
+    # a tyre of defaults but for the needed force coefficients is finite
     m = MagicFormula.from_tir(tir.path)
     assert all(math.isfinite(v) for v in m.steady_state(4000.0, 0.1, 0.1, 0.02))
 
@@ -122,7 +137,7 @@ def test_inflpres_only_gives_nompres(tmp_path):
 
 
 def test_lfz0_alias(tmp_path):
-    text = MINIMAL + "[SCALING_COEFFICIENTS]\nLFZ0 = 1.2\n"
+    text = MINIMAL + FORCES + "[SCALING_COEFFICIENTS]\nLFZ0 = 1.2\n"
     tir = read_tir(write(tmp_path, text))
     assert tir["LFZO"] == 1.2
     assert tir.coefficients()["LFZO"] == 1.2

@@ -9,13 +9,13 @@ from typing import Optional
 import typer
 
 from evdiff.cli import app
-from evdiff.cli._common import input_errors, parse_floats, print_json
-from evdiff.errors import EvdiffInputError
+from evdiff.cli._common import check_range, input_errors, parse_floats, print_json
 
 
 def _check_speed(v: float, option: str) -> None:
-    if not (math.isfinite(v) and v > 0):
-        raise EvdiffInputError(f"{option}: speed must be a positive number of m/s, got {v}")
+    from evdiff.scenarios.scenario import MAX_SPEED_MPS
+
+    check_range(v, option, 0.0, MAX_SPEED_MPS, lo_open=True, why="speed, m/s")
 
 
 def _result(lin) -> dict:

@@ -12,7 +12,8 @@ from typing import List, Optional
 import typer
 
 from evdiff.cli import app
-from evdiff._yamlfile import problem
+from evdiff._outdir import check_output_folder
+from evdiff._yamlfile import parse_scalar, problem, quote
 from evdiff.cli._common import _clean, input_errors, print_json
 from evdiff.errors import EvdiffInputError, ScenarioError
 
@@ -21,15 +22,10 @@ class RunOptionError(EvdiffInputError):
     """An option of ``evdiff run`` is wrong (a controller name, a --set, a number)."""
 
 
-def _parse_value(text: str):
-    """A --set value: YAML scalar rules (0.5 -> float, true -> bool, measured -> str)."""
-    import yaml
-
-    try:
-        value = yaml.safe_load(text)
-    except yaml.YAMLError:
-        return text
-    return text if value is None and text.strip() not in ("null", "~") else value
+def _parse_value(text: str, option: str = "--set"):
+    """A --set / --vehicle-set value by the rules of the input files (one number parser:
+    0.5 and 1e6 -> float, true -> bool, measured -> str; .nan and .inf refused)."""
+    return parse_scalar(text, f"{option} value {quote(text)}", RunOptionError)
 
 
 def _parse_assignments(items: list[str] | None, option: str) -> dict:
@@ -40,7 +36,7 @@ def _parse_assignments(items: list[str] | None, option: str) -> dict:
         if not sep or not key or not value.strip():
             raise RunOptionError(f"{option} '{item}': give KEY=VALUE, e.g. {option} "
                                  + ("side_slip.kp=0.5" if option == "--set" else "chassis.mass_kg=300"))
-        out[key] = _parse_value(value.strip())
+        out[key] = _parse_value(value.strip(), option)
     return out
 
 
@@ -168,18 +164,22 @@ def _print_table(result: dict) -> None:
     from rich.table import Table
 
     m, f = result["metrics"], result["final"]
+
+    def num(value, spec: str) -> str:  # a metric of an empty window is None
+        return "none" if value is None else format(value, spec)
+
     sc = result["scenario"]
     title = f"{result['controller']} / {sc['name']} / {result['vehicle']}"
     table = Table(title=title)
     table.add_column("quantity")
     table.add_column("value", justify="right")
     rows = [
-        ("e_beta (rad)", f"{m['e_beta']:.5f}"),
-        ("e_r (rad/s)", f"{m['e_r']:.5f}"),
+        ("e_beta (rad)", num(m["e_beta"], ".5f")),
+        ("e_r (rad/s)", num(m["e_r"], ".5f")),
         ("stable", "yes" if m["stable"] else f"no: {m['cause']}"),
         ("t_loss (s)", "-" if m["stable"] else f"{m['t_loss']:.3f}"),
-        ("peak |beta| (rad)", f"{m['peak_abs_beta']:.4f}"),
-        ("peak inner slip ratio", f"{m['peak_inner_slip_ratio']:+.4f}"),
+        ("peak |beta| (rad)", num(m["peak_abs_beta"], ".4f")),
+        ("peak inner slip ratio", num(m["peak_inner_slip_ratio"], "+.4f")),
         ("peak |T_R - T_L| (N m)", f"{m['peak_abs_torque_difference']:.1f}"),
         ("final t (s)", f"{f['t']:.3f}"),
         ("final beta (rad)", f"{f['beta']:+.5f}"),
@@ -228,7 +228,9 @@ def run(
 
     with input_errors():
         if fmt not in ("csv", "parquet"):
-            raise RunOptionError(f"--format must be csv or parquet, got '{fmt}'")
+            raise RunOptionError(f"--format must be csv or parquet, got {quote(fmt)}")
+        if out is not None:
+            check_output_folder(out)  # before anything runs
         car = load_vehicle(vehicle)
         changes = _parse_assignments(vehicle_settings, "--vehicle-set")
         if changes:

@@ -8,7 +8,8 @@ from typing import Annotated, Optional
 import typer
 
 from evdiff.cli import app
-from evdiff.cli._common import input_errors, print_json
+from evdiff._outdir import check_output_folder
+from evdiff.cli._common import check_range, input_errors, print_json
 from evdiff.errors import EvdiffInputError
 
 
@@ -51,6 +52,19 @@ def tyre(
     from evdiff.tyre import MagicFormula
 
     with input_errors():
+        # every number before the file is read: one error naming the option and its bound
+        check_range(kappa, "--kappa", -1.0, 1.0, why="slip ratio; beyond +-1 no tyre file is fitted")
+        check_range(alpha, "--alpha", -1.5, 1.5, why="slip angle, rad; |alpha| < pi/2")
+        check_range(gamma, "--gamma", -0.5, 0.5, why="inclination, rad (~29 deg)")
+        check_range(vx, "--vx", 0.0, 100.0, lo_open=True, why="forward speed, m/s; the steady-state slips need vx > 0")
+        check_range(pressure, "--pressure", 0.0, 1e6, lo_open=True, why="Pa")
+        check_range(lmux, "--lmux", 0.0, 10.0, lo_open=True, why="a friction scaling factor")
+        check_range(lmuy, "--lmuy", 0.0, 10.0, lo_open=True, why="a friction scaling factor")
+        check_range(fz, "--fz", 0.0, 1e5, why="vertical load, N; 0 is a lifted wheel")
+        if plot is not None:
+            check_output_folder(plot.parent if str(plot.parent) else Path("."), "--plot")
+            if plot.is_dir():
+                raise EvdiffInputError(f"--plot {plot}: is a folder; give a .png file name")
         overrides = {}
         if lmux is not None:
             overrides["LMUX"] = lmux
@@ -69,6 +83,8 @@ def tyre(
                 typer.echo(f"wrote {out}")
             return
 
+        if fz is not None:
+            check_range(fz, "--fz", 0.0, 10.0 * model.nominal_load, why="up to 10 FNOMIN of this tyre")
         load = model.nominal_load if fz is None else fz
         pres = model.inflation_pressure if pressure is None else pressure
         fx, fy, mz = model.steady_state(load, kappa, alpha, gamma, vx, pres)

@@ -5,6 +5,9 @@ e_r = (1/t_w) integral of |r* - r| dt with r* = vx delta / l (neutral steer), wh
 window is the scenario's: the 5 s after a step's onset, the 6 s of a sine (the spans the
 paper's figures show). A run that lost stability inside the window is averaged over the
 part it lived (``window_complete`` False): the table then says it diverged, and when.
+A window with fewer than two logged samples (a run shorter than its onset, one that lost
+stability before the window began) has no mean and no peak: those metrics are None
+("none" in tables), never 0.
 
 Energies are mechanical, at the wheel, per motor: the integral of the motor torque times
 its speed (an axle motor's: its wheels' mean) over the whole run, split into drawn
@@ -61,7 +64,8 @@ def _trapz(y, x):
 
 def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
     """Metrics of a :class:`~evdiff.solution.Solution` (the keys of :data:`METRICS`, in
-    order); all values finite floats, bools or text."""
+    order); all values finite floats, bools or text, and None for the window's metrics
+    when the window holds fewer than two samples."""
     t = sol.t
     if window is None:
         window = sol.scenario.window if sol.scenario is not None else (float(t[0]), float(t[-1]))
@@ -71,10 +75,11 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
     beta = sol["side_slip_rad"]
     r_err = sol["yaw_rate_target_radps"] - sol["yaw_rate_radps"]
     span = float(tw[-1] - tw[0]) if len(tw) > 1 else 0.0
-    e_beta = _trapz(np.abs(beta[sel]), tw) / span if span > 0 else 0.0  # E34 (beta* = 0)
-    e_r = _trapz(np.abs(r_err[sel]), tw) / span if span > 0 else 0.0  # E35, E36
+    lived = span > 0  # a window of at least two samples: else its means and peaks are None
+    e_beta = _trapz(np.abs(beta[sel]), tw) / span if lived else None  # E34 (beta* = 0)
+    e_r = _trapz(np.abs(r_err[sel]), tw) / span if lived else None  # E35, E36
     kin = sol["slip_ratio_inner"]
-    i_peak = int(np.argmax(np.abs(kin[sel]))) if len(tw) else 0
+    i_peak = int(np.argmax(np.abs(kin[sel]))) if lived else 0
     out = {
         "e_beta": e_beta,
         "e_r": e_r,
@@ -84,9 +89,9 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
         "stable": bool(sol.stable),
         "cause": sol.cause,
         "t_loss": float(sol.t_loss_s) if sol.t_loss_s is not None else -1.0,
-        "peak_abs_beta": float(np.max(np.abs(beta[sel]))) if len(tw) else 0.0,
-        "peak_abs_yaw_rate_error": float(np.max(np.abs(r_err[sel]))) if len(tw) else 0.0,
-        "peak_inner_slip_ratio": float(kin[sel][i_peak]) if len(tw) else 0.0,
+        "peak_abs_beta": float(np.max(np.abs(beta[sel]))) if lived else None,
+        "peak_abs_yaw_rate_error": float(np.max(np.abs(r_err[sel]))) if lived else None,
+        "peak_inner_slip_ratio": float(kin[sel][i_peak]) if lived else None,
         "min_vx": float(np.min(sol["vx_mps"])),
         "peak_abs_torque_difference": float(np.max(np.abs(
             (sol["drive_torque_fr_Nm"] - sol["drive_torque_fl_Nm"]) + (sol["drive_torque_rr_Nm"] - sol["drive_torque_rl_Nm"])))),

@@ -19,9 +19,10 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator, model_validator
+from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, create_model, field_validator,
+                      model_validator)
 
-from evdiff._yamlfile import line_of, problem, read_yaml
+from evdiff._yamlfile import line_of, non_finite, problem, quote, read_yaml
 from evdiff.controllers import registry
 from evdiff.errors import EvdiffInputError, VehicleFileError
 from evdiff.parameters.tyres import ScalingFactors
@@ -29,34 +30,67 @@ from evdiff.parameters.tyres import ScalingFactors
 PRESET_DIR = Path(__file__).parent / "presets"
 
 
+def _plausible(lo: float, hi: float) -> dict:
+    """The plausible range of a field (``json_schema_extra``): a value outside it is refused
+    unless the file says ``allow_implausible: true`` (docs/vehicle-files.md, "Limits")."""
+    return {"plausible": (lo, hi)}
+
+
+IMPLAUSIBLE_HINT = "set allow_implausible: true at the top of the vehicle file if you mean it"
+
+
+def _allowed(info) -> bool:
+    return bool((info.context or {}).get("allow_implausible"))
+
+
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    """A section of the vehicle file: no unknown keys, finite numbers only, and each field
+    with a plausible range (``_plausible``) inside it unless the file allows otherwise."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _in_plausible_range(cls, value, info: ValidationInfo):
+        field = cls.model_fields.get(info.field_name)
+        extra = field.json_schema_extra if field is not None else None
+        if not isinstance(extra, dict) or "plausible" not in extra or _allowed(info):
+            return value
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            lo, hi = extra["plausible"]
+            if not lo <= value <= hi:
+                raise ValueError(f"{value:g} is outside the plausible range [{lo:g}, {hi:g}] "
+                                 f"({IMPLAUSIBLE_HINT})")
+        return value
 
 
 class Chassis(_Section):
     """Rigid body: mass, geometry and inertia (docs/model.md Table 1 plus chosen values)."""
 
-    mass_kg: float = Field(gt=0, description="total vehicle mass m")
+    mass_kg: float = Field(gt=0, json_schema_extra=_plausible(50.0, 10000.0), description="total vehicle mass m")
     lf_m: float = Field(description="CG to front axle")
     lr_m: float = Field(description="CG to rear axle")
-    track_front_m: float = Field(gt=0, description="front track df")
-    track_rear_m: float = Field(gt=0, description="rear track dr")
-    cg_height_m: float = Field(ge=0, description="CG height h above ground")
-    roll_inertia_kgm2: float = Field(gt=0, description="roll moment of inertia Ix")
-    yaw_inertia_kgm2: float = Field(gt=0, description="yaw moment of inertia Iz")
-    unsprung_mass_front_kg: float = Field(ge=0, description="front axle unsprung mass m_uf (both wheels)")
-    unsprung_mass_rear_kg: float = Field(ge=0, description="rear axle unsprung mass m_ur (both wheels)")
-    unsprung_cg_height_front_m: float = Field(ge=0, description="height h_f of the front unsprung mass")
-    unsprung_cg_height_rear_m: float = Field(ge=0, description="height h_r of the rear unsprung mass")
+    track_front_m: float = Field(gt=0, json_schema_extra=_plausible(0.5, 3.0), description="front track df")
+    track_rear_m: float = Field(gt=0, json_schema_extra=_plausible(0.5, 3.0), description="rear track dr")
+    cg_height_m: float = Field(ge=0, json_schema_extra=_plausible(0.05, 2.5), description="CG height h above ground")
+    roll_inertia_kgm2: float = Field(gt=0, json_schema_extra=_plausible(0.5, 1e5), description="roll moment of inertia Ix")
+    yaw_inertia_kgm2: float = Field(gt=0, json_schema_extra=_plausible(5.0, 1e6), description="yaw moment of inertia Iz")
+    unsprung_mass_front_kg: float = Field(ge=0, json_schema_extra=_plausible(0.0, 2000.0), description="front axle unsprung mass m_uf (both wheels)")
+    unsprung_mass_rear_kg: float = Field(ge=0, json_schema_extra=_plausible(0.0, 2000.0), description="rear axle unsprung mass m_ur (both wheels)")
+    unsprung_cg_height_front_m: float = Field(ge=0, json_schema_extra=_plausible(0.0, 1.5), description="height h_f of the front unsprung mass")
+    unsprung_cg_height_rear_m: float = Field(ge=0, json_schema_extra=_plausible(0.0, 1.5), description="height h_r of the rear unsprung mass")
 
     @model_validator(mode="after")
-    def _geometry(self):
+    def _geometry(self, info: ValidationInfo):
         if self.lf_m + self.lr_m <= 0:
             raise ValueError(f"lf_m + lr_m must be > 0 (wheelbase), got {self.lf_m + self.lr_m}")
         if self.lf_m <= 0 or self.lr_m <= 0:
             raise ValueError("the CG must lie between the axles: lf_m and lr_m must both be > 0")
         if self.unsprung_mass_front_kg + self.unsprung_mass_rear_kg >= self.mass_kg:
             raise ValueError("unsprung masses must be smaller than the total mass")
+        if not _allowed(info) and not 0.5 <= self.lf_m + self.lr_m <= 6.0:  # FSAE ~1.55 m, a bus ~6 m
+            raise ValueError(f"wheelbase lf_m + lr_m = {self.lf_m + self.lr_m:g} m is outside the plausible range "
+                             f"[0.5, 6] m ({IMPLAUSIBLE_HINT})")
         return self
 
     @property
@@ -72,29 +106,30 @@ class Suspension(_Section):
     """Roll model (E4, E9, E10, E12): stiffness, damping, their split, roll centres,
     roll steer and camber."""
 
-    roll_stiffness_Nm_per_rad: float = Field(gt=0, description="total roll stiffness k")
-    roll_damping_Nms_per_rad: float = Field(ge=0, description="total roll damping c")
+    roll_stiffness_Nm_per_rad: float = Field(gt=0, json_schema_extra=_plausible(100.0, 1e7), description="total roll stiffness k")
+    roll_damping_Nms_per_rad: float = Field(ge=0, json_schema_extra=_plausible(0.0, 1e6), description="total roll damping c")
     roll_stiffness_front_fraction: float = Field(ge=0, le=1, description="k_f / k")
     roll_damping_front_fraction: float = Field(ge=0, le=1, description="c_f / c")
-    roll_centre_height_front_m: float = Field(ge=0, description="e_f")
-    roll_centre_height_rear_m: float = Field(ge=0, description="e_r")
-    roll_steer_front_rad_per_rad: float = Field(description="C_delta front (E9): steer per roll")
-    roll_steer_rear_rad_per_rad: float = Field(description="C_delta rear (E9)")
+    roll_centre_height_front_m: float = Field(ge=0, json_schema_extra=_plausible(0.0, 1.5), description="e_f")
+    roll_centre_height_rear_m: float = Field(ge=0, json_schema_extra=_plausible(0.0, 1.5), description="e_r")
+    roll_steer_front_rad_per_rad: float = Field(json_schema_extra=_plausible(-0.5, 0.5), description="C_delta front (E9): steer per roll")
+    roll_steer_rear_rad_per_rad: float = Field(json_schema_extra=_plausible(-0.5, 0.5), description="C_delta rear (E9)")
     camber_per_roll_front_rad_per_rad: float = Field(
+        json_schema_extra=_plausible(-2.0, 2.0),
         description="ISO inclination of the front wheels per rad of body roll (1 = follows the body)")
-    camber_per_roll_rear_rad_per_rad: float = Field(description="same, rear wheels")
+    camber_per_roll_rear_rad_per_rad: float = Field(json_schema_extra=_plausible(-2.0, 2.0), description="same, rear wheels")
     gravity_roll_moment: bool = Field(description="include m_s g h_s sin(phi) in the roll balance")
     load_transfer_time_constant_s: float = Field(
-        gt=0, description="lag of the accelerations ax, ay that enter the load transfer (E10)")
+        gt=0, json_schema_extra=_plausible(0.0, 1.0), description="lag of the accelerations ax, ay that enter the load transfer (E10)")
 
 
 class Wheels(_Section):
     """Wheel spin (E7, E19)."""
 
-    radius_m: float = Field(gt=0, description="effective rolling radius R used in E7, E19, E21")
-    spin_inertia_front_kgm2: float = Field(gt=0, description="J of one front wheel")
-    spin_inertia_rear_kgm2: float = Field(gt=0, description="J of one rear wheel plus its motor, reflected")
-    rolling_resistance_arm_m: float = Field(ge=0, description="a in E19: rolling resistance torque Fz a")
+    radius_m: float = Field(gt=0, json_schema_extra=_plausible(0.1, 1.0), description="effective rolling radius R used in E7, E19, E21")
+    spin_inertia_front_kgm2: float = Field(gt=0, json_schema_extra=_plausible(0.01, 50.0), description="J of one front wheel")
+    spin_inertia_rear_kgm2: float = Field(gt=0, json_schema_extra=_plausible(0.01, 50.0), description="J of one rear wheel plus its motor, reflected")
+    rolling_resistance_arm_m: float = Field(ge=0, json_schema_extra=_plausible(0.0, 0.05), description="a in E19: rolling resistance torque Fz a")
 
 
 class Steering(_Section):
@@ -110,9 +145,9 @@ class Motor(_Section):
     """One traction motor; torques and limits at the wheel (an axle motor's at the axle:
     both wheels together, before its differential)."""
 
-    peak_power_W: float = Field(gt=0, description="peak power")
-    torque_cap_Nm: float = Field(gt=0, description="torque cap at the wheel (an axle motor: at the axle)")
-    time_constant_s: float = Field(ge=0, description="first-order torque lag; 0 = torque applied (E20)")
+    peak_power_W: float = Field(gt=0, json_schema_extra=_plausible(100.0, 1e6), description="peak power")
+    torque_cap_Nm: float = Field(gt=0, json_schema_extra=_plausible(1.0, 2e4), description="torque cap at the wheel (an axle motor: at the axle)")
+    time_constant_s: float = Field(ge=0, json_schema_extra=_plausible(0.0, 1.0), description="first-order torque lag; 0 = torque applied (E20)")
     regenerative: bool = Field(description="the motor may brake (negative torque) electrically")
 
 
@@ -252,9 +287,9 @@ class Tyre(_Section):
         description="MF 6.1 scaling factors (LKY, LMUY, ... any case) that replace the file's; each >= 0, and > 0 "
                     "for LFZO, LMUX, LMUY. Empty: the file's as fitted")
     road_friction_scale: float = Field(
-        gt=0, allow_inf_nan=False,
+        gt=0, allow_inf_nan=False, json_schema_extra=_plausible(0.05, 2.0),
         description="road grip / test-rig grip: multiplies LMUX and LMUY (the file's, or those of scaling)")
-    pressure_Pa: float | None = Field(default=None, gt=0, allow_inf_nan=False,
+    pressure_Pa: float | None = Field(default=None, gt=0, allow_inf_nan=False, json_schema_extra=_plausible(2e4, 1e6),
                                       description="inflation pressure; None = the file's INFLPRES")
 
 
@@ -265,7 +300,8 @@ def _controllers_model():
     be left out of a file."""
     version = registry.version()
     if _CONTROLLERS_MODEL.get("version") != version:
-        fields = {"sample_time_s": (float, Field(gt=0, description="controller sampling time ts"))}
+        fields = {"sample_time_s": (float, Field(gt=0, json_schema_extra=_plausible(1e-5, 0.1),
+                                                  description="controller sampling time ts"))}
         for name, model in registry.sections().items():
             optional = all(not f.is_required() for f in model.model_fields.values())
             fields[name] = (model, Field(default_factory=model) if optional else ...)
@@ -291,12 +327,14 @@ class Vehicle(_Section):
     tyre: Tyre
     controllers: Any = Field(description="controller settings: sample_time_s and one section per controller")
     base_dir: str | None = Field(default=None, description="folder relative tyre paths are taken from (set by the loader)")
+    allow_implausible: bool = Field(
+        default=False, description="accept values outside the plausible ranges (the physical bounds still hold)")
 
     @field_validator("controllers", mode="before")
     @classmethod
-    def _controllers(cls, value):
+    def _controllers(cls, value, info: ValidationInfo):
         model = _controllers_model()
-        return value if isinstance(value, model) else model.model_validate(value)
+        return value if isinstance(value, model) else model.model_validate(value, context=info.context)
 
     @property
     def wheelbase_m(self) -> float:
@@ -423,8 +461,18 @@ def validate_vehicle(data: dict, origin: str = "<vehicle>", root: yaml.Node | No
     """Validate a mapping into a :class:`Vehicle`; errors name ``origin`` and the field."""
     if not isinstance(data, dict):
         raise VehicleFileError(f"{origin}: a vehicle file must be a mapping of sections, got {type(data).__name__}")
+    bad = non_finite(data)
+    if bad is not None:
+        line = line_of(root, bad)
+        where = f"{origin}, line {line}" if line else origin
+        raise VehicleFileError(f"{where}: field '{'.'.join(map(str, bad))}': must be a finite number "
+                               "(not NaN or infinite)")
+    allow = data.get("allow_implausible", False)
+    if not isinstance(allow, bool):
+        raise VehicleFileError(f"{origin}, line {line_of(root, ('allow_implausible',))}: field 'allow_implausible': "
+                               f"must be true or false (got {quote(allow)})")
     try:
-        return Vehicle.model_validate(data)
+        return Vehicle.model_validate(data, context={"allow_implausible": allow})
     except ValidationError as err:
         raise VehicleFileError(_format_errors(err, origin, root)) from None
 

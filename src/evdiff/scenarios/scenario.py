@@ -22,18 +22,30 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from evdiff._yamlfile import problem, read_yaml
+from evdiff._yamlfile import Finite, line_of, non_finite, problem, read_yaml
 from evdiff.errors import ScenarioError
 from evdiff.drivers import driver as driver_module
 from evdiff.roads import Road, UniformRoad
 
 BUILTIN_DIR = Path(__file__).parent / "builtin"
 
+MIN_SPEED_MPS = 2.0
+"""Lowest target speed: below 1 m/s the plant reports a speed collapse (the slip ratio's
+denominator vanishes), and a run stops when the car has lost half its target speed, so
+from 2 m/s a run can lose that half before it reaches the model's floor."""
+MAX_SPEED_MPS = 100.0
+"""Highest target speed (360 km/h): beyond any car the tyre files were fitted for."""
+MAX_DURATION_S = 3600.0
+"""Longest run, onset, ramp or window (an hour): any manoeuvre is shorter; the log size of
+a run is checked again, against its sample time, before anything is allocated."""
+MAX_FREQUENCY_HZ = 20.0
+"""Highest steer frequency: far beyond a driver (~2 Hz); still 50 samples a period at 1 kHz."""
+
 
 class _Profile(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    times_s: tuple[float, ...] = Field(min_length=2, max_length=10_000, description="strictly increasing times")
+    times_s: tuple[Finite, ...] = Field(min_length=2, max_length=10_000, description="strictly increasing times")
 
     @model_validator(mode="after")
     def _times(self):
@@ -50,7 +62,7 @@ class SpeedProfile(_Profile):
     accelerate, coast down, or brake to rest (0 m/s; the run then ends 'stopped')."""
 
     _values: ClassVar[str] = "speed_mps"
-    speed_mps: tuple[float, ...] = Field(description="target speed at each time, m/s (0-100)")
+    speed_mps: tuple[Finite, ...] = Field(description="target speed at each time, m/s (0-100)")
 
     @model_validator(mode="after")
     def _speeds(self):
@@ -63,7 +75,7 @@ class BrakeProfile(_Profile):
     """The friction brake demand over time (0 off to 1 full), linear between the points."""
 
     _values: ClassVar[str] = "demand"
-    demand: tuple[float, ...] = Field(description="brake demand at each time, 0-1")
+    demand: tuple[Finite, ...] = Field(description="brake demand at each time, 0-1")
 
     @model_validator(mode="after")
     def _demand(self):
@@ -76,19 +88,21 @@ class Scenario(BaseModel):
     """One test: steering, speed (and braking), duration, the metric window, and the driver
     that carries it out."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     name: str = "custom"
     kind: Literal["step", "sine", "table"]
     amplitude_rad: float = 0.0
-    frequency_Hz: float = Field(default=1.0 / 6.0, gt=0)
-    onset_s: float = Field(default=1.0, ge=0)
-    ramp_s: float = Field(default=0.0, ge=0)
-    speed_mps: float = Field(default=15.0, gt=0)
-    duration_s: float | None = Field(default=None, gt=0, description="default: onset + window")
-    window_s: float | None = Field(default=None, gt=0, description="metric window after the onset; default 5 s for a step, 6 s for a sine")
-    times_s: list[float] | None = None
-    steer_rad: list[float] | None = None
+    frequency_Hz: float = Field(default=1.0 / 6.0, gt=0, le=MAX_FREQUENCY_HZ)
+    onset_s: float = Field(default=1.0, ge=0, le=MAX_DURATION_S)
+    ramp_s: float = Field(default=0.0, ge=0, le=MAX_DURATION_S)
+    speed_mps: float = Field(default=15.0, ge=MIN_SPEED_MPS, le=MAX_SPEED_MPS,
+                             description="target speed, m/s (the model is valid from MIN_SPEED_MPS)")
+    duration_s: float | None = Field(default=None, gt=0, le=MAX_DURATION_S, description="default: onset + window")
+    window_s: float | None = Field(default=None, gt=0, le=MAX_DURATION_S,
+                                   description="metric window after the onset; default 5 s for a step, 6 s for a sine")
+    times_s: list[Finite] | None = Field(default=None, max_length=100_000)
+    steer_rad: list[Finite] | None = Field(default=None, max_length=100_000)
     speed_profile: SpeedProfile | None = Field(default=None, description="target speed over time (default: speed_mps)")
     brake_profile: BrakeProfile | None = Field(default=None, description="friction brake demand over time (default: none)")
     driver: str = Field(default="open-loop", description="who carries the scenario out (evdiff.drivers)")
@@ -104,6 +118,10 @@ class Scenario(BaseModel):
                 raise ValueError("a 'table' scenario needs times_s and steer_rad of equal, non-zero length")
             if len(self.times_s) < 2 or np.any(np.diff(self.times_s) <= 0):
                 raise ValueError("times_s must have at least two strictly increasing values")
+            if self.times_s[-1] > MAX_DURATION_S or self.times_s[0] < 0:
+                raise ValueError(f"times_s must lie in [0, {MAX_DURATION_S:g}] s")
+            if any(abs(d) >= 0.6 for d in self.steer_rad):
+                raise ValueError("steer_rad beyond any road-wheel steer angle (|delta| < 0.6 rad)")
         elif self.times_s is not None or self.steer_rad is not None:
             raise ValueError("times_s/steer_rad belong to a 'table' scenario only")
         module = driver_module(self.driver)  # a driver that exists
@@ -183,20 +201,31 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         p = BUILTIN_DIR / f"{p.name}.yaml"
     if not p.exists():
         raise ScenarioError(f"{name_or_path}: no such scenario file, and not a built-in ({', '.join(builtin_names())})")
-    data, _ = read_yaml(p, ScenarioError)
-    return scenario_from_dict(data, origin=str(p))
+    data, root = read_yaml(p, ScenarioError)
+    return scenario_from_dict(data, origin=str(p), root=root)
 
 
-def scenario_from_dict(data, origin: str = "<scenario>") -> Scenario:
+def scenario_from_dict(data, origin: str = "<scenario>", root=None) -> Scenario:
+    """Validate a mapping into a :class:`Scenario`; errors name ``origin``, the field and
+    (with the YAML ``root`` node) its line."""
     if not isinstance(data, dict):
         raise ScenarioError(f"{origin}: a scenario must be a mapping")
+
+    def where(loc) -> str:
+        line = line_of(root, loc)
+        return f"{origin}, line {line}" if line else origin
+
+    bad = non_finite(data)
+    if bad is not None:
+        raise ScenarioError(f"{where(bad)}: field '{'.'.join(map(str, bad))}': must be a finite number "
+                            "(not NaN or infinite)")
     try:
         return Scenario.model_validate(data)
     except ValidationError as err:
         msgs = []
         for e in err.errors():
             field = ".".join(str(x) for x in e["loc"]) or "(top level)"
-            msgs.append(f"{origin}: field '{field}': {problem(e, show_input=False)}")
+            msgs.append(f"{where(tuple(str(x) for x in e['loc']))}: field '{field}': {problem(e, show_input=False)}")
         raise ScenarioError("; ".join(msgs)) from None
 
 

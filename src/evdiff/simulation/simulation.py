@@ -17,7 +17,7 @@ import numpy as np
 
 from evdiff.controllers.base import BuiltinController, Measurement
 from evdiff.controllers.registry import make_controller
-from evdiff.errors import EvdiffInputError
+from evdiff.errors import EvdiffInputError, RunSizeError
 from evdiff.models import vehicle as V
 from evdiff.models.layout import (
     CAUSE_COMMAND, CAUSE_NAMES, COMMAND, LIMITS, NORMAL_ENDS, ST_CAUSE, ST_STEPS, ST_T_LOSS,
@@ -27,6 +27,11 @@ from evdiff.scenarios.scenario import Scenario, load_scenario
 from evdiff.simulation.loop import SETTINGS, Stepper, Workspace, logged_columns, run_compiled
 from evdiff.simulation.sensing import SensingSpec, _check as _check_sensing, build as build_sensing
 from evdiff.solution import Solution
+
+
+MAX_LOG_BYTES = 1 << 30
+"""Largest log a run may allocate (1 GiB, ~35 min of a 59-column log at 1 kHz); raise it
+with ``Simulation(..., max_log_bytes=...)``."""
 
 
 @dataclass(frozen=True)
@@ -111,12 +116,16 @@ class Simulation:
         None picks the compiled loop for built-ins.
     method : {'rk4', 'rk2'}
         Explicit Runge-Kutta of order 4 (classical) or 2 (Heun).
+    max_log_bytes : int, optional
+        Largest log the run may allocate (default :data:`MAX_LOG_BYTES`); a longer run is
+        refused (:class:`~evdiff.errors.RunSizeError`) before anything is allocated.
     """
 
     def __init__(self, vehicle, controller, scenario, *, sample_time_s: float | None = None,
                  max_step_s: float | None = None, log_every: int = 1,
                  limits: StabilityLimits | None = None, compiled: bool | None = None,
-                 method: str = "rk2", sensors=None, estimator: str | None = None):
+                 method: str = "rk2", sensors=None, estimator: str | None = None,
+                 max_log_bytes: int | None = None):
         self.vehicle: Vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle)
         # None: the run is stepped from outside (.stepper(); the Gymnasium environment's agent)
         self.controller = make_controller(controller) if isinstance(controller, str) else controller
@@ -125,8 +134,9 @@ class Simulation:
             sample_time_s = self.controller.overrides.get("sample_time_s")
         self.ts = float(sample_time_s or self.vehicle.controllers.sample_time_s)
         self.h_max = float(max_step_s or self.ts)
-        if self.ts <= 0 or self.h_max <= 0:
-            raise ValueError("sample_time_s and max_step_s must be > 0")
+        if not (math.isfinite(self.ts) and self.ts > 0 and math.isfinite(self.h_max) and self.h_max > 0):
+            raise EvdiffInputError(f"sample_time_s and max_step_s must be finite and > 0, got {self.ts!r}, "
+                                   f"{self.h_max!r}")
         if int(log_every) < 1:
             raise ValueError("log_every must be >= 1")
         self.log_every = int(log_every)
@@ -153,11 +163,27 @@ class Simulation:
         else:
             self.sensing = getattr(self.controller, "sensing", None)
         self.logged = logged_columns(self.plant, self.sensing is not None)
+        self._check_size(MAX_LOG_BYTES if max_log_bytes is None else max_log_bytes)
         # a built-in without a compiled kernel (kernel = None, e.g. 'mpc') runs in the Python path
         has_kernel = builtin and self.controller.kernel is not None
         self.compiled = has_kernel if compiled is None else bool(compiled)
         if self.compiled and not has_kernel:
             raise ValueError("only the built-in controllers with a compiled kernel run in the compiled loop")
+
+    def _check_size(self, max_log_bytes: int) -> None:
+        """Refuse a run with fewer than two samples (its metrics would be of nothing) or
+        whose log would exceed ``max_log_bytes``, before anything is allocated."""
+        duration = self.scenario.total_duration_s
+        if self.samples < 2:
+            raise RunSizeError(f"sample_time_s = {self.ts:g} s: a run of {duration:g} s needs at least two controller "
+                               "samples; give a shorter sample time or a longer run")
+        rows = self.samples // self.log_every + 2
+        size = rows * len(self.logged) * 8
+        if size > max_log_bytes:
+            raise RunSizeError(
+                f"duration_s = {duration:g} s at sample_time_s = {self.ts:g} s logs {rows} rows of {len(self.logged)} "
+                f"values, {size / 2**20:.0f} MiB, above the limit of {max_log_bytes / 2**20:.0f} MiB: shorten the run, "
+                "log fewer rows (log_every) or raise max_log_bytes")
 
     @property
     def controller_name(self) -> str:

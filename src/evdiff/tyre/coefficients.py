@@ -185,6 +185,36 @@ I_SSZ4 = 135
 #: other when only one is given.
 REQUIRED: tuple[str, ...] = ("FNOMIN", "UNLOADED_RADIUS", "NOMPRES", "INFLPRES")
 
+#: Coefficients the force equations cannot do without: left out they default to 0, and
+#: Fx (PCX1, PDX1, PKX1) or Fy (PCY1, PDY1, PKY1) is then zero at every slip, or the
+#: cornering stiffness divides by zero (PKY2, 4.E25). A file that omits one is refused
+#: when an evaluator is built from it (:meth:`evdiff.tyre.tir.TirFile.coefficients`).
+NEEDED: tuple[str, ...] = ("PCX1", "PDX1", "PKX1", "PCY1", "PDY1", "PKY1", "PKY2")
+
+#: Largest |value| of a non-dimensional Magic Formula coefficient (P*, Q*, R*, S*): fitted
+#: files stay below ~100 (PKY1 ~ -20 to -100); 1e4 only refuses nonsense such as 1e300.
+MAX_ABS_COEFFICIENT = 1e4
+#: Largest |PDX1|, |PDY1|: the peak friction coefficient of a tyre (race slicks on a rig ~3).
+MAX_ABS_PEAK_FRICTION = 10.0
+
+#: Every other key of an MF 6.1 / 6.2 .tir file the reader knows (kept, not evaluated);
+#: a key in neither this nor :data:`NAMES` is warned about (a typo such as PCX1_typo
+#: would otherwise be ignored and leave PCX1 at its default).
+OTHER_KEYS: frozenset[str] = frozenset("""
+    FILE_TYPE FILE_VERSION FILE_FORMAT FITTYP TYRESIDE ROAD_INCREMENT ROAD_DIRECTION PROPERTY_FILE_FORMAT
+    USER_SUB_ID N_TIRE_STATES USE_MODE HMAX_LOCAL TIME_SWITCH_INTEG FUNCTION_NAME SWITCH_INTEG MF_VERSION
+    TYRE_NAME TIRE_NAME COMMENT WIDTH RIM_RADIUS RIM_WIDTH ASPECT_RATIO MASS IXX IYY BELT_MASS BELT_IXX
+    BELT_IYY GRAVITY VERTICAL_DAMPING MC_CONTOUR_A MC_CONTOUR_B Q_V2 Q_FZ2 Q_FCX Q_FCY Q_CAM Q_FCY2 Q_CAM1
+    Q_CAM2 Q_CAM3 Q_FYS1 Q_FYS2 Q_FYS3 BOTTOM_OFFST BOTTOM_STIFF LONGITUDINAL_STIFFNESS LATERAL_STIFFNESS
+    YAW_STIFFNESS FREQ_LONG FREQ_LAT FREQ_YAW FREQ_WINDUP DAMP_LONG DAMP_LAT DAMP_YAW DAMP_WINDUP
+    DAMP_RESIDUAL DAMP_VLOW Q_BVX Q_BVT PCFX1 PCFX2 PCFX3 PCFY1 PCFY2 PCFY3 PCMZ1 Q_RA1 Q_RA2 Q_RB1 Q_RB2
+    ELLIPS_SHIFT ELLIPS_LENGTH ELLIPS_HEIGHT ELLIPS_ORDER ELLIPS_MAX_STEP ELLIPS_NWIDTH ELLIPS_NLENGTH
+    PRESMIN PRESMAX FZMIN FZMAX KPUMIN KPUMAX ALPMIN ALPMAX CAMMIN CAMMAX LVMX LMX LMY LMP PTX1 PTX2 PTX3
+    QSX1 QSX2 QSX3 QSX4 QSX5 QSX6 QSX7 QSX8 QSX9 QSX10 QSX11 QSX12 QSX13 QSX14 PPMX1 PTY1 PTY2 QSY1 QSY2
+    QSY3 QSY4 QSY5 QSY6 QSY7 QSY8 QTZ1 MBELT PDXP1 PDXP2 PDXP3 PKYP1 PDYP1 PDYP2 PDYP3 PDYP4 PHYP1 PHYP2
+    PHYP3 PHYP4 PECP1 PECP2 QDTP1 QCRP1 QCRP2 QBRP1 QDRP1 QDZ5 QBZ6 QEZ6 PKY8 PEY6
+""".split())
+
 #: Scaling factors whose neutral value is 1 (LMUV is a scaling factor too, neutral at 0).
 SCALING_FACTORS: tuple[str, ...] = tuple(n for n in NAMES[: I_LMUV + 1])
 

@@ -12,12 +12,22 @@ What the reader accepts
   "not given": the key is treated as missing and takes its default.
 * ``{...}`` table headers; the numeric rows that follow are kept in
   :attr:`TirFile.tables` (by section) and are not otherwise used.
-* A key given twice keeps the last value (``MASS`` of ``[UNITS]`` is a unit, kept apart in
+* A key given twice keeps the last value, with an :class:`~evdiff.errors.InputWarning`
+  naming both lines (``MASS`` of ``[UNITS]`` is a unit, kept apart in
   :attr:`TirFile.units`, so it does not clash with ``MASS`` of ``[INERTIA]``).
 
-Anything else (a line without ``=`` outside a table, an unterminated quote, a coefficient
+A key the reader does not know (neither a coefficient of
+:data:`~evdiff.tyre.coefficients.NAMES` nor one of
+:data:`~evdiff.tyre.coefficients.OTHER_KEYS`, e.g. the typo ``PCX1_typo``) is kept but
+warned about (:class:`~evdiff.errors.InputWarning`, with its line). A coefficient of
+:data:`~evdiff.tyre.coefficients.NEEDED` that the file leaves out is refused when an
+evaluator is built (:meth:`TirFile.coefficients`), and so is a non-dimensional coefficient
+beyond :data:`~evdiff.tyre.coefficients.MAX_ABS_COEFFICIENT` (``PDY1 = 1e300``).
+
+Anything else (a binary file, a line without ``=`` outside a table, an unterminated quote, a coefficient
 that is not a number, ...) raises :class:`~evdiff.errors.TirError` naming the file, the
-line and what is wrong.
+line and what is wrong; it quotes at most the offending token, cut to 40 characters
+(never a whole line of a file that may not be a tyre file at all).
 
 Units
 -----
@@ -43,11 +53,14 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from evdiff.errors import TirError
-from evdiff.tyre.coefficients import DEFAULTS, NAMES
+from evdiff.errors import InputWarning, TirError, quote
+from evdiff.tyre.coefficients import (
+    DEFAULTS, MAX_ABS_COEFFICIENT, MAX_ABS_PEAK_FRICTION, NAMES, NEEDED, OTHER_KEYS,
+)
 
 __all__ = ["TirFile", "read_tir", "SUPPORTED_FITTYP"]
 
@@ -201,7 +214,19 @@ class TirFile:
         return str(self.values.get("TYRESIDE", "LEFT")).strip().lower()
 
     def coefficients(self) -> dict[str, float]:
-        """Every name of :data:`~evdiff.tyre.coefficients.NAMES`, from the file or default."""
+        """Every name of :data:`~evdiff.tyre.coefficients.NAMES`, from the file or default.
+
+        Raises
+        ------
+        TirError
+            If the file leaves out a coefficient of
+            :data:`~evdiff.tyre.coefficients.NEEDED` (its force would be zero).
+        """
+        missing = [name for name in NEEDED if name not in self.values]
+        if missing:
+            raise TirError(f"{self.path}: {', '.join(missing)} missing: without "
+                           f"{'it' if len(missing) == 1 else 'them'} the Magic Formula gives no force "
+                           "(they have no usable default; give each in its *_COEFFICIENTS section)")
         out: dict[str, float] = {}
         for name in NAMES:
             if name in self.values:
@@ -266,23 +291,23 @@ def _parse_value(key: str, raw: str, section: str, path: Path, lineno: int):
         rest = raw[end + 1 :].strip()
         if rest:
             raise TirError(
-                f"{_where(path, lineno)}: {key}: unexpected text {rest!r} after the quoted string"
+                f"{_where(path, lineno)}: {key}: unexpected text {quote(rest)} after the quoted string"
             )
         text = raw[1:end]
         if key in _NUMERIC_KEYS:
             raise TirError(
-                f"{_where(path, lineno)}: {key}: expected a number, got the string {raw!r}"
+                f"{_where(path, lineno)}: {key}: expected a number, got the string {quote(raw)}"
             )
         return text
     if "'" in raw:
-        raise TirError(f"{_where(path, lineno)}: {key}: misplaced quote in {raw!r}")
+        raise TirError(f"{_where(path, lineno)}: {key}: misplaced quote in {quote(raw)}")
     number = _parse_number(raw)
     if number is not None:
         if not math.isfinite(number):
-            raise TirError(f"{_where(path, lineno)}: {key}: {raw!r} is not a finite number")
+            raise TirError(f"{_where(path, lineno)}: {key}: {quote(raw)} is not a finite number")
         return number
     if key in _NUMERIC_KEYS or not (key in _STRING_KEYS or section in _STRING_SECTIONS):
-        raise TirError(f"{_where(path, lineno)}: {key}: {raw!r} is not a number")
+        raise TirError(f"{_where(path, lineno)}: {key}: {quote(raw)} is not a number")
     return raw
 
 
@@ -295,7 +320,7 @@ def _unit_factor(units: dict[str, str], kind: str, path: Path, lines: dict[str, 
     if key not in table:
         known = ", ".join(sorted({k for k in table if len(k) > 2}))
         raise TirError(
-            f"{_where(path, lines.get('UNITS.' + kind, 0))}: unknown {kind} unit {name!r} "
+            f"{_where(path, lines.get('UNITS.' + kind, 0))}: unknown {kind} unit {quote(name)} "
             f"(known: {known})"
         )
     return table[key]
@@ -356,10 +381,17 @@ def _check(path: Path, values: dict[str, float | str], lines: dict[str, int]) ->
         value = values.get(name)
         if value is not None and value < 0.0:
             raise TirError(f"{_where(path, lines[name])}: {name} = {value:g} must be >= 0")
+    for name in NAMES:
+        value = values.get(name)
+        if name[0] in "PQRS" and isinstance(value, float):
+            bound = MAX_ABS_PEAK_FRICTION if name in ("PDX1", "PDY1") else MAX_ABS_COEFFICIENT
+            if abs(value) > bound:
+                raise TirError(f"{_where(path, lines[name])}: {name} = {value:g} is outside the plausible range "
+                               f"[-{bound:g}, {bound:g}] of a non-dimensional Magic Formula coefficient")
     side = values.get("TYRESIDE")
     if side is not None and str(side).strip().upper() not in ("LEFT", "RIGHT"):
         raise TirError(
-            f"{_where(path, lines['TYRESIDE'])}: TYRESIDE = {side!r}: expected 'LEFT' or 'RIGHT'"
+            f"{_where(path, lines['TYRESIDE'])}: TYRESIDE = {quote(side)}: expected 'LEFT' or 'RIGHT'"
         )
 
 
@@ -386,13 +418,16 @@ def read_tir(path: str | Path) -> TirFile:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
+        raw = path.read_bytes()
     except FileNotFoundError:
         raise TirError(f"{path}: tyre property file not found") from None
     except IsADirectoryError:
         raise TirError(f"{path}: is a directory, not a tyre property file") from None
     except OSError as exc:
         raise TirError(f"{path}: cannot read the tyre property file ({exc.strerror})") from None
+    if b"\0" in raw:
+        raise TirError(f"{path}: a binary file, not a tyre property file (it holds NUL bytes)")
+    text = raw.decode("utf-8", errors="replace")  # a Latin-1 comment is no reason to refuse
 
     values: dict[str, float | str] = {}
     units: dict[str, str] = {}
@@ -401,6 +436,7 @@ def read_tir(path: str | Path) -> TirFile:
     tables: dict[str, list[tuple[float, ...]]] = {}
     section = ""
     in_table = False
+    unknown: list[str] = []
 
     for lineno, raw_line in enumerate(text.splitlines(), start=1):
         line = _strip_comment(raw_line, path, lineno).strip()
@@ -412,10 +448,10 @@ def read_tir(path: str | Path) -> TirFile:
             in_table = False
             continue
         if line.startswith("["):
-            raise TirError(f"{_where(path, lineno)}: malformed section header {line!r}")
+            raise TirError(f"{_where(path, lineno)}: malformed section header {quote(line.split()[0])}")
         if line.startswith("{"):
             if not line.endswith("}"):
-                raise TirError(f"{_where(path, lineno)}: table header {line!r} has no closing '}}'")
+                raise TirError(f"{_where(path, lineno)}: table header {quote(line.split()[0])} has no closing '}}'")
             in_table = True
             tables.setdefault(section, [])
             continue
@@ -425,12 +461,12 @@ def read_tir(path: str | Path) -> TirFile:
                 tables[section].append(row)
                 continue
             what = "a numeric table row or KEY = value" if in_table else "KEY = value"
-            raise TirError(f"{_where(path, lineno)}: expected {what}, got {line!r} (no '=')")
+            raise TirError(f"{_where(path, lineno)}: expected {what}, got a line with no '=' (is this a .tir file?)")
         in_table = False
         key_text, _, raw_value = line.partition("=")
         key = key_text.strip()
         if not _KEY_RE.match(key):
-            raise TirError(f"{_where(path, lineno)}: {key!r} is not a valid key name")
+            raise TirError(f"{_where(path, lineno)}: {quote(key)} is not a valid key name")
         key = key.upper()
         key = _ALIASES.get(key, key)
         value = _parse_value(key, raw_value, section, path, lineno)
@@ -440,10 +476,19 @@ def read_tir(path: str | Path) -> TirFile:
             units[key] = str(value) if not isinstance(value, str) else value
             lines["UNITS." + key] = lineno
             continue
+        if key in values:
+            warnings.warn(f"{path}, lines {lines[key]} and {lineno}: {key} given twice; the last value "
+                          f"({quote(value)}) is used", InputWarning, stacklevel=2)
+        elif key not in NAMES and key not in OTHER_KEYS and section not in _STRING_SECTIONS:
+            unknown.append(f"{key} (line {lineno})")
         values[key] = value
         sections[key] = section
         lines[key] = lineno
 
+    if unknown:
+        shown = ", ".join(unknown[:10]) + (f" and {len(unknown) - 10} more" if len(unknown) > 10 else "")
+        warnings.warn(f"{path}: keys the reader does not know, kept but not used: {shown} (a typo leaves the "
+                      "coefficient meant at its default)", InputWarning, stacklevel=2)
     _convert_units(values, units, path, lines)
     _check(path, values, lines)
     return TirFile(
