@@ -16,7 +16,7 @@ YAML 1.1 reads ``1e6`` or ``1.0e6`` (no sign in the exponent) as text, YAML 1.2 
 user as a number; evdiff reads it as the number. :data:`Finite` is the pydantic type of a
 finite float, for models built from Python too.
 
-Error messages quote at most :data:`QUOTE_CHARS` characters of what they refuse
+Error messages quote at most :data:`evdiff.errors.QUOTE_CHARS` characters of what they refuse
 (:func:`quote`), and never a whole section or a line of a file.
 ``line_of`` finds the line of a field; ``problem`` says in words what pydantic found wrong.
 """
@@ -31,7 +31,7 @@ from typing import Annotated
 import yaml
 from pydantic import Field
 
-from evdiff.errors import QUOTE_CHARS, quote
+from evdiff.errors import quote
 
 MAX_FILE_BYTES = 16 * 1024 * 1024
 """Largest input file read (16 MiB): a 10 000-point steer table is ~0.3 MB."""
@@ -210,7 +210,7 @@ def line_of(root: yaml.Node | None, loc) -> int | None:
 def problem(error: dict, show_input: bool = True) -> str:
     """What is wrong, from one entry of pydantic's ``ValidationError.errors()``: 'unknown
     key', 'missing value', or pydantic's message (without its 'Value error, ' prefix),
-    followed by the offending value (at most :data:`QUOTE_CHARS` characters of it) when
+    followed by the offending value (cut by :func:`evdiff.errors.quote`) when
     ``show_input`` and it is not a whole section."""
     kind = error["type"]
     if kind == "extra_forbidden":

@@ -145,7 +145,10 @@ def test_loss_of_stability_is_reported_not_raised():
 
 
 def test_integrator_refuses_below_its_valid_speed(fsae):
-    sol = _solve(fsae, Scenario(kind="step", amplitude_rad=0.0, speed_mps=0.8, duration_s=1.0))
+    """A Scenario refuses a target below MIN_SPEED_MPS; the plant still guards the floor
+    for a car that gets there (the scenario built past its validation here)."""
+    slow = Scenario(kind="step", amplitude_rad=0.0, duration_s=1.0).model_copy(update={"speed_mps": 0.8})
+    sol = _solve(fsae, slow)
     assert not sol.stable and sol.cause == "speed collapse"
     assert np.all(np.isfinite(sol.log))
 

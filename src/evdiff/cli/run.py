@@ -54,8 +54,15 @@ def build_scenario(scenario: str, amplitude: float | None, frequency: float | No
     metric window then runs from the onset to its end."""
     from evdiff.scenarios import load_scenario, sine, step
 
+    from evdiff.scenarios.scenario import MAX_DURATION_S, MAX_SPEED_MPS, MIN_SPEED_MPS
+
     for value, option in ((frequency, "--frequency"), (speed, "--speed"), (duration, "--duration")):
         _check_number(value, option)
+    if speed is not None and not MIN_SPEED_MPS <= speed <= MAX_SPEED_MPS:
+        raise RunOptionError(f"--speed {speed:g}: must lie in [{MIN_SPEED_MPS:g}, {MAX_SPEED_MPS:g}] m/s (below "
+                             f"{MIN_SPEED_MPS:g} m/s the model is not valid)")
+    if duration is not None and duration > MAX_DURATION_S:
+        raise RunOptionError(f"--duration {duration:g}: must be at most {MAX_DURATION_S:g} s")
     _check_number(amplitude, "--amplitude", positive=False)
     if scenario in ("step", "sine"):
         if amplitude is None:

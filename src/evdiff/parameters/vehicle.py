@@ -59,8 +59,7 @@ class _Section(BaseModel):
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             lo, hi = extra["plausible"]
             if not lo <= value <= hi:
-                raise ValueError(f"{value:g} is outside the plausible range [{lo:g}, {hi:g}] "
-                                 f"({IMPLAUSIBLE_HINT})")
+                raise ValueError(f"outside the plausible range [{lo:g}, {hi:g}] ({IMPLAUSIBLE_HINT})")
         return value
 
 
