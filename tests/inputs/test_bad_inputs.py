@@ -367,3 +367,15 @@ def test_documented_ranges_are_the_enforced_ones():
             else:
                 with pytest.raises(VehicleFileError, match=re.escape(f"{section}.{field}")):
                     validate_vehicle(data)
+
+
+@pytest.mark.parametrize("name, value", [("FNOMIN", "1e9"), ("UNLOADED_RADIUS", "300"), ("NOMPRES", "2")])
+def test_tir_implausible_dimension(tmp_path, name, value):
+    """A unit slip in the dimensional data (a radius of 300 m: mm written as m)."""
+    text = tir_text()
+    line = line_with(text, f"{name} ")
+    lines = text.splitlines()
+    lines[line - 1] = f"{name} = {value}"
+    p = write(tmp_path, "\n".join(lines) + "\n", "dim.tir")
+    with pytest.raises(TirError, match=rf"{p}, line {line}: {name} = .* plausible range"):
+        read_tir(p)

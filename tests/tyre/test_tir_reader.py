@@ -303,19 +303,22 @@ def test_unit_conversion_to_si(tmp_path):
 
 
 def test_inch_and_lbf(tmp_path):
-    text = MINIMAL.replace("[MODEL]", "[UNITS]\nLENGTH = 'inch'\nFORCE = 'lbf'\n[MODEL]")
+    # a plausible tyre in inch and lbf (a radius of 0.3 inch is refused as implausible)
+    text = (MINIMAL.replace("[MODEL]", "[UNITS]\nLENGTH = 'inch'\nFORCE = 'lbf'\n[MODEL]")
+            .replace("UNLOADED_RADIUS = 0.3", "UNLOADED_RADIUS = 12").replace("FNOMIN = 4000", "FNOMIN = 900")
+            .replace("NOMPRES = 200000", "NOMPRES = 30"))
     tir = read_tir(write(tmp_path, text))
-    assert tir["UNLOADED_RADIUS"] == pytest.approx(0.3 * 0.0254)
-    assert tir["FNOMIN"] == pytest.approx(4000 * 4.4482216152605)
-    assert tir["NOMPRES"] == pytest.approx(200000 * 4.4482216152605 / 0.0254**2)
+    assert tir["UNLOADED_RADIUS"] == pytest.approx(12 * 0.0254)
+    assert tir["FNOMIN"] == pytest.approx(900 * 4.4482216152605)
+    assert tir["NOMPRES"] == pytest.approx(30 * 4.4482216152605 / 0.0254**2)
 
 
 def test_explicit_pressure_unit(tmp_path):
     text = MINIMAL.replace("[MODEL]", "[UNITS]\nLENGTH = 'mm'\nPRESSURE = 'bar'\n[MODEL]")
-    text = text.replace("NOMPRES = 200000", "NOMPRES = 2.0")
+    text = text.replace("NOMPRES = 200000", "NOMPRES = 2.0").replace("UNLOADED_RADIUS = 0.3", "UNLOADED_RADIUS = 300")
     tir = read_tir(write(tmp_path, text))
     assert tir["NOMPRES"] == pytest.approx(200000.0)
-    assert tir["UNLOADED_RADIUS"] == pytest.approx(0.3e-3)
+    assert tir["UNLOADED_RADIUS"] == pytest.approx(0.3)
 
 
 @pytest.mark.parametrize("kind", ["LENGTH", "FORCE", "ANGLE", "MASS", "TIME", "PRESSURE"])

@@ -138,10 +138,10 @@ class Simulation:
             raise EvdiffInputError(f"sample_time_s and max_step_s must be finite and > 0, got {self.ts!r}, "
                                    f"{self.h_max!r}")
         if int(log_every) < 1:
-            raise ValueError("log_every must be >= 1")
+            raise EvdiffInputError(f"log_every must be >= 1, got {log_every!r}")
         self.log_every = int(log_every)
         if method not in ("rk4", "rk2"):
-            raise ValueError(f"method must be 'rk4' or 'rk2', got {method!r}")
+            raise EvdiffInputError(f"method must be 'rk4' or 'rk2', got {method!r}")
         self.method = method
         self.order = 4 if method == "rk4" else 2
         self.limits = limits or StabilityLimits()

@@ -165,6 +165,18 @@ for _k in ("ALPMIN", "ALPMAX", "CAMMIN", "CAMMAX"):
 del _k
 
 
+# Plausible ranges of the dimensional data the evaluator reads, after conversion to SI:
+# wide enough for a kart to a truck tyre, narrow enough to catch a unit slip (mm as m).
+_PLAUSIBLE_SI = {
+    "FNOMIN": (10.0, 1e5, "N"),  # a kart tyre (~500 N) to a truck tyre (~40 kN)
+    "UNLOADED_RADIUS": (0.05, 2.0, "m"),
+    "NOMPRES": (1e4, 1e7, "Pa"),  # 0.1 to 100 bar
+    "INFLPRES": (1e4, 1e7, "Pa"),
+    "LONGVL": (0.1, 200.0, "m/s"),
+    "VXLOW": (0.0, 100.0, "m/s"),
+}
+
+
 @dataclass(frozen=True)
 class TirFile:
     """The content of one ``.tir`` file, converted to SI.
@@ -381,6 +393,12 @@ def _check(path: Path, values: dict[str, float | str], lines: dict[str, int]) ->
         value = values.get(name)
         if value is not None and value < 0.0:
             raise TirError(f"{_where(path, lines[name])}: {name} = {value:g} must be >= 0")
+    for name, (lo, hi, unit) in _PLAUSIBLE_SI.items():
+        value = values.get(name)
+        if isinstance(value, float) and not lo <= value <= hi:
+            at = _where(path, lines[name]) if name in lines else str(path)
+            raise TirError(f"{at}: {name} = {value:g} {unit} (in SI) is outside the plausible range "
+                           f"[{lo:g}, {hi:g}] {unit}")
     for name in NAMES:
         value = values.get(name)
         if name[0] in "PQRS" and isinstance(value, float):
