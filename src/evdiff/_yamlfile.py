@@ -160,10 +160,8 @@ def parse_scalar(text: str, option: str, error_cls):
         return text
     finally:
         loader.dispose()
-    if isinstance(value, float) and not math.isfinite(value):
+    if non_finite(value) is not None:
         raise error_cls(f"{option}: must be a finite number (not NaN or infinite)")
-    if isinstance(value, (dict, list)):
-        return text
     return text if value is None and text.strip() not in ("null", "~") else value
 
 

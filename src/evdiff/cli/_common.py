@@ -21,11 +21,12 @@ def print_json(obj) -> None:
 
 @contextmanager
 def input_errors():
-    """Report an :class:`EvdiffInputError` as ``error: ...`` on stderr, exit code 2."""
+    """Report an :class:`EvdiffInputError` as one ``error: ...`` line on stderr, exit code 2."""
     try:
         yield
     except EvdiffInputError as exc:
-        typer.echo(f"error: {exc}", err=True)
+        text = "; ".join(part.strip() for part in str(exc).splitlines() if part.strip())
+        typer.echo(f"error: {text}", err=True)
         raise typer.Exit(code=2) from None
 
 
