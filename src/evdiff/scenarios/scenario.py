@@ -12,6 +12,9 @@ Steering kinds:
 
 The car runs straight at ``speed_mps`` until the onset; evdiff starts it trimmed at that
 speed, so the paper's 10 s of straight running shrink to ``onset_s`` (1 s by default).
+
+Limits (docs/vehicle-files.md section 7): every number finite, the target speed in
+[:data:`MIN_SPEED_MPS`, :data:`MAX_SPEED_MPS`], times up to :data:`MAX_DURATION_S`.
 """
 
 from __future__ import annotations
