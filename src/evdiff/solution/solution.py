@@ -152,6 +152,22 @@ class Solution:
 
         return compute_metrics(self)
 
+    def energy(self, vehicle=None, cumulative: bool = False):
+        """The run's energy ledger (docs/energy.md): a dict of terms in J over the run
+        (``motor_work_J``, ``motor_drive_work_J``, ``motor_regen_work_J``, ``tyre_slip_work_J``,
+        ..., ``residual_J``); with ``cumulative`` a DataFrame of the same terms from the start
+        to every logged instant (column ``time_s`` first). ``vehicle``: the Vehicle the run
+        used (default: the one the solution carries, or its preset by name, checked against
+        the logged loads)."""
+        from evdiff.metrics.energy import energy_ledger, run_vehicle_params
+
+        ledger = energy_ledger(self, run_vehicle_params(self, vehicle), self.motors, cumulative=cumulative)
+        if not cumulative:
+            return ledger
+        import pandas as pd
+
+        return pd.DataFrame(ledger)
+
     def to_pandas(self):
         """All signals as a DataFrame, one column per signal (units in the names)."""
         import pandas as pd
