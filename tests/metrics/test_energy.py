@@ -1,0 +1,152 @@
+"""The energy ledger (docs/energy.md): the work of the motors, brakes, tyres, rolling
+resistance and roll damper, and the change of the stored energy, from a run's own logs.
+Energy conservation is a law the model obeys whatever its controller: the ledger closes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from evdiff.errors import EvdiffInputError
+from evdiff.metrics import compute_metrics, contact_slip_velocity
+from evdiff.metrics.energy import run_vehicle_params
+from evdiff.parameters.vehicle import load_vehicle
+from evdiff.scenarios import Scenario, sine
+from evdiff.simulation import Simulation, StabilityLimits
+
+WHEELS = ("fl", "fr", "rr", "rl")
+# a 1 Hz sine at 20 m/s: the roll mode worked hard (the uncoupled roll model's weak spot)
+SINE_1HZ = sine(0.04, frequency_Hz=1.0, speed_mps=20.0, onset_s=0.5, duration_s=3.5, name="sine 1 Hz at 20 m/s")
+NO_CAMBER = {"suspension.camber_per_roll_front_rad_per_rad": 0.0, "suspension.camber_per_roll_rear_rad_per_rad": 0.0}
+
+
+def _closes(ledger, scale):
+    assert abs(ledger["residual_J"]) <= 1e-3 * scale, ledger
+
+
+@pytest.mark.parametrize("controller", ["equal-torque", "side-slip-pid"])
+@pytest.mark.parametrize("scenario", ["step-0.1", "sine-0.1", "step-0.12", "sine-0.13"])
+def test_the_ledger_closes_on_the_papers_runs(run, controller, scenario):
+    """All work done on the car equals the change of its stored energy, to 1e-3 of the
+    motors' absolute work (found: <= 1.8e-4, the steer step's one jump; the sines 1e-5 or
+    less), with wheels lifting in the 0.12 step: no term is missing or double-counted."""
+    sol = run(controller, scenario)
+    ledger = sol.energy()
+    assert ledger["motor_abs_work_J"] > 1e4  # the scale is real work (10-50 kJ)
+    _closes(ledger, ledger["motor_abs_work_J"])
+    # the tyres take most of it: the motors work against slip and rolling resistance
+    assert ledger["tyre_slip_work_J"] < -0.5 * ledger["motor_work_J"] and ledger["rolling_resistance_work_J"] < 0
+
+
+@pytest.mark.parametrize("controller", ["equal-torque", "side-slip-pid"])
+def test_the_ledger_closes_on_a_1hz_sine_and_roll_takes_its_energy_from_nowhere(controller):
+    """The model's roll equation is uncoupled from the planar motion, so the ledger splits
+    into two that close on their own: the planar one (motors, brakes, tyres, rolling
+    resistance against translation, yaw and wheel spin) and the roll one, in which the
+    lateral forces' roll work (roll_coupling_source_J, 32-41 J here) feeds the damper and
+    the roll energies. Either closing on its own fails if a term is on the wrong side."""
+    sol = Simulation("fsae-ev", controller, SINE_1HZ).solve()
+    e = sol.energy()
+    _closes(e, e["motor_abs_work_J"])
+    roll = e["roll_coupling_source_J"] + e["roll_damping_work_J"] - (
+        e["kinetic_roll_change_J"] + e["potential_roll_spring_change_J"] + e["potential_gravity_change_J"])
+    # to 1e-2 of the damper's work (found 3.7e-3: the overdamped roll mode, c/Ix = 360 1/s, is
+    # fast for the 1 ms trapezoid; a term on the wrong side would miss by 60 J)
+    assert abs(roll) <= 1e-2 * abs(e["roll_damping_work_J"])
+    assert e["roll_coupling_source_J"] > 0.5 * -e["roll_damping_work_J"] > 10.0  # it drives the roll mode
+    planar = (e["motor_work_J"] + e["brake_work_J"] + e["tyre_slip_work_J"] + e["rolling_resistance_work_J"]
+              - e["kinetic_translation_change_J"] - e["kinetic_yaw_change_J"] - e["kinetic_wheel_spin_change_J"])
+    assert abs(planar) <= 1e-3 * e["motor_abs_work_J"]
+
+
+def test_the_residual_halves_with_the_sample_time():
+    """The residual is the quadrature's (docs/energy.md section 4): the trapezoid is second
+    order, but the held steer jumps at every sample and the log has the tyre forces only
+    after the jump, which leaves a part of first order: half the sample time, half the
+    residual (found 2.1)."""
+    res = [Simulation("fsae-ev", "equal-torque", SINE_1HZ, sample_time_s=ts).solve().energy()["residual_J"]
+           for ts in (1e-3, 5e-4)]
+    assert 1.8 < res[0] / res[1] < 2.4
+
+
+def test_tyre_slip_power_is_never_positive_without_camber_thrust():
+    """A tyre's force on its sliding contact patch opposes the slip: F . v_slip <= 0 at every
+    wheel, every instant, longitudinally and laterally, driving and regenerating. Camber
+    thrust is excluded by running with camber_per_roll 0 (upright wheels: no inclination,
+    no thrust); with the preset's camber the lateral power does turn positive (the thrust
+    pushes the patch the way it slides), which is why it is excluded."""
+    for changes, upright in ((NO_CAMBER, True), ({}, False)):
+        car = load_vehicle("fsae-ev", **changes)
+        sol = Simulation(car, "side-slip-pid", SINE_1HZ).solve()
+        slip = contact_slip_velocity(sol, car)
+        worst = max(float(np.max(sol[f"fy_{w}_N"] * slip[w][1])) for w in WHEELS)
+        for w in WHEELS:
+            p_long, p_lat = sol[f"fx_{w}_N"] * slip[w][0], sol[f"fy_{w}_N"] * slip[w][1]
+            assert np.min(p_lat) < -100.0  # the wheels work: hundreds of W
+            assert np.max(p_long) <= 0.0
+            if upright:
+                assert np.max(p_lat) <= 0.0
+        if not upright:
+            assert worst > 0.0
+        e = sol.energy(car)
+        for w in WHEELS:
+            assert e[f"tyre_slip_longitudinal_{w}_J"] < 0 and e[f"tyre_slip_lateral_{w}_J"] < 0
+
+
+def test_the_friction_brakes_remove_the_kinetic_energy():
+    """Braking to rest from 15 m/s: the brakes take 95 % of the kinetic energy the car
+    loses (the rest goes to tyre slip and rolling resistance); each brake only takes
+    energy, never gives it; the ledger closes to 1e-4 of the energy lost."""
+    stop = Scenario(kind="step", amplitude_rad=0.0, onset_s=0.5, speed_mps=15.0, duration_s=6.0,
+                    speed_profile={"times_s": [0.0, 0.5, 0.51], "speed_mps": [15.0, 15.0, 0.0]},
+                    brake_profile={"times_s": [0.0, 0.5, 0.51], "demand": [0.0, 0.0, 0.6]})
+    sol = Simulation("fsae-ev", "equal-torque", stop, limits=StabilityLimits(slip_ratio_lock=1.01)).solve()
+    assert sol.cause == "stopped"
+    e = sol.energy()
+    lost = -e["energy_change_J"]
+    assert lost > 0.9 * 0.5 * 318.0 * 14.0**2  # from 15 m/s to below 1 m/s
+    assert abs(e["residual_J"]) <= 1e-4 * lost
+    assert 0.9 * lost < -e["brake_work_J"] < lost
+    assert e["motor_work_J"] < 0.01 * lost  # the motors do not brake here
+    cum = sol.energy(cumulative=True)
+    for w in WHEELS:
+        assert np.all(np.diff(cum[f"brake_{w}_work_J"]) <= 0.0)
+
+
+@pytest.mark.parametrize("preset", ["fsae-ev", "fsae-ev-fwd", "fsae-ev-awd", "fsae-ev-lsd"])
+def test_the_ledger_closes_on_every_drive_layout(preset):
+    """Front, rear or four-wheel drive, or an axle motor through a limited-slip
+    differential: the same ledger closes. The LSD's clutch dissipates 440 J in the 0.1 rad
+    step, 100 times the residual: without that term the ledger would not close."""
+    sol = Simulation(preset, "equal-torque", "step-0.1").solve()
+    e = sol.energy()
+    _closes(e, e["motor_abs_work_J"])
+    if preset == "fsae-ev-lsd":
+        assert e["differential_friction_work_J"] < -100.0 * abs(e["residual_J"])
+    else:
+        assert e["differential_friction_work_J"] == 0.0
+
+
+def test_the_ledger_in_a_solution_and_in_the_metrics(run, fsae):
+    """The cumulative ledger ends at the totals; the metrics carry them; a modified vehicle
+    the solution cannot name is refused (one error naming it), not guessed, and its metric
+    columns are None; given the vehicle, it is used."""
+    sol = run("side-slip-pid", "step-0.1")
+    totals = sol.energy()
+    cum = sol.energy(cumulative=True)
+    assert cum.columns[0] == "time_s" and len(cum) == len(sol)
+    for k in ("motor_work_J", "tyre_slip_work_J", "residual_J"):
+        assert cum[k].iloc[-1] == pytest.approx(totals[k], rel=1e-12, abs=1e-12) and cum[k].iloc[0] == 0.0
+    assert totals["motor_drive_work_J"] + totals["motor_regen_work_J"] == pytest.approx(totals["motor_work_J"])
+    assert totals["motor_regen_work_J"] < 0  # the PID brakes the inner wheel electrically
+    m = compute_metrics(sol)
+    assert m["energy_motor_work_J"] == totals["motor_work_J"] and m["energy_residual_J"] == totals["residual_J"]
+
+    heavy = fsae.replace(**{"chassis.mass_kg": 340.0})
+    hsol = Simulation(heavy, "side-slip-pid", "step-0.1").solve()
+    with pytest.raises(EvdiffInputError, match="pass the Vehicle"):
+        hsol.energy()
+    with pytest.raises(EvdiffInputError, match="static loads"):
+        run_vehicle_params(hsol, fsae)  # the preset's loads are not this run's
+    assert compute_metrics(hsol)["energy_residual_J"] is None
+    _closes(hsol.energy(heavy), hsol.energy(heavy)["motor_abs_work_J"])
