@@ -8,7 +8,9 @@ part it lived (``window_complete`` False): the table then says it diverged, and 
 
 Energies are mechanical, at the wheel, per motor: the integral of the motor torque times
 its speed (an axle motor's: its wheels' mean) over the whole run, split into drawn
-(T w > 0) and regenerated (T w < 0); motor and inverter losses are not modelled.
+(T w > 0) and regenerated (T w < 0); motor and inverter losses are not modelled. Where
+that work goes (tyre slip, brakes, rolling resistance, roll, the stored energy) is the
+energy ledger of :mod:`evdiff.metrics.energy`, whose totals are the ``energy_*_J`` columns.
 """
 
 from __future__ import annotations
@@ -19,6 +21,17 @@ import numpy as np
 
 
 _ENERGY_ORDER = ("rl", "rr", "fl", "fr", "front", "rear")  # the paper's motors first
+
+
+ENERGY_COLUMNS = {
+    "motor_work_J": "net work of all motors (drive + regeneration)",
+    "motor_regen_work_J": "work of the motors while regenerating (<= 0)",
+    "brake_work_J": "work of the friction brakes (<= 0)",
+    "tyre_slip_work_J": "work of the tyre forces on the contact patches' slip velocities (<= 0 but camber thrust)",
+    "roll_coupling_source_J": "roll work of the lateral tyre forces that the uncoupled roll model takes from nowhere",
+    "residual_J": "what the ledger leaves over: all work minus the change of the stored energy",
+}
+"""The energy ledger's terms a results table carries, each as ``energy_<key>``."""
 
 
 class Metric(NamedTuple):
@@ -48,6 +61,8 @@ METRICS: tuple[Metric, ...] = (
     *(Metric(f"{sig}_estimate_{kind}_error_{unit}", "float", unit.replace("mps", "m/s"),
              f"{kind} of (what the controller saw - true) {sig} over the run (0 if it saw the truth)")
       for sig, unit in (("side_slip", "rad"), ("vx", "mps")) for kind in ("rms", "peak")),
+    *(Metric(f"energy_{key}", "float", "J", f"energy ledger over the run: {what} (docs/energy.md; none if the "
+             "run's vehicle is not known by its name)") for key, what in ENERGY_COLUMNS.items()),
 )
 """Every number :func:`compute_metrics` returns, in its order: the one declaration the
 results tables (sweeps) take their columns from."""
@@ -61,7 +76,8 @@ def _trapz(y, x):
 
 def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
     """Metrics of a :class:`~evdiff.solution.Solution` (the keys of :data:`METRICS`, in
-    order); all values finite floats, bools or text."""
+    order); all values finite floats, bools or text, but the energy columns, None when the
+    run's vehicle is not known (:func:`_energy_columns`)."""
     t = sol.t
     if window is None:
         window = sol.scenario.window if sol.scenario is not None else (float(t[0]), float(t[-1]))
@@ -103,7 +119,21 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
         err = (sol[seen] - sol[name]) if seen in sol.columns and len(t) else np.zeros(1)
         out[f"{sig}_estimate_rms_error_{unit}"] = float(np.sqrt(np.mean(err * err)))
         out[f"{sig}_estimate_peak_error_{unit}"] = float(np.max(np.abs(err)))
+    out.update(_energy_columns(sol))
     return out
+
+
+def _energy_columns(sol) -> dict:
+    """The ledger's totals of :data:`ENERGY_COLUMNS`; None each when the run's vehicle cannot
+    be known (a modified vehicle the solution does not carry): no number rather than a
+    wrong one."""
+    from evdiff.errors import EvdiffInputError
+
+    try:
+        ledger = sol.energy()
+    except EvdiffInputError:
+        return {f"energy_{k}": None for k in ENERGY_COLUMNS}
+    return {f"energy_{k}": ledger[k] for k in ENERGY_COLUMNS}
 
 
 def _dt(t):
