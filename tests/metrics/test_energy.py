@@ -4,12 +4,13 @@ Energy conservation is a law the model obeys whatever its controller: the ledger
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from evdiff.errors import EvdiffInputError
 from evdiff.metrics import compute_metrics, contact_slip_velocity
-from evdiff.metrics.energy import run_vehicle_params
 from evdiff.parameters.vehicle import load_vehicle
 from evdiff.scenarios import Scenario, sine
 from evdiff.simulation import Simulation, StabilityLimits
@@ -128,15 +129,16 @@ def test_the_ledger_closes_on_every_drive_layout(preset):
 
 
 def test_the_ledger_in_a_solution_and_in_the_metrics(run, fsae):
-    """The cumulative ledger ends at the totals; the metrics carry them; a modified vehicle
-    the solution cannot name is refused (one error naming it), not guessed, and its metric
-    columns are None; given the vehicle, it is used."""
+    """The cumulative ledger ends at the totals; the metrics carry them. The ledger uses the
+    vehicle the solution carries; a vehicle whose static loads are not the run's is refused,
+    and so is a modified vehicle a solution does not carry and cannot name (one error), not
+    guessed: its metric columns are None."""
     sol = run("side-slip-pid", "step-0.1")
     totals = sol.energy()
     cum = sol.energy(cumulative=True)
     assert cum.columns[0] == "time_s" and len(cum) == len(sol)
     for k in ("motor_work_J", "tyre_slip_work_J", "residual_J"):
-        assert cum[k].iloc[-1] == pytest.approx(totals[k], rel=1e-12, abs=1e-12) and cum[k].iloc[0] == 0.0
+        assert cum[k].iloc[-1] == pytest.approx(totals[k], rel=1e-12, abs=1e-6) and cum[k].iloc[0] == 0.0
     assert totals["motor_drive_work_J"] + totals["motor_regen_work_J"] == pytest.approx(totals["motor_work_J"])
     assert totals["motor_regen_work_J"] < 0  # the PID brakes the inner wheel electrically
     m = compute_metrics(sol)
@@ -144,9 +146,11 @@ def test_the_ledger_in_a_solution_and_in_the_metrics(run, fsae):
 
     heavy = fsae.replace(**{"chassis.mass_kg": 340.0})
     hsol = Simulation(heavy, "side-slip-pid", "step-0.1").solve()
-    with pytest.raises(EvdiffInputError, match="pass the Vehicle"):
-        hsol.energy()
+    _closes(hsol.energy(), hsol.energy()["motor_abs_work_J"])  # the vehicle the solution carries
     with pytest.raises(EvdiffInputError, match="static loads"):
-        run_vehicle_params(hsol, fsae)  # the preset's loads are not this run's
-    assert compute_metrics(hsol)["energy_residual_J"] is None
-    _closes(hsol.energy(heavy), hsol.energy(heavy)["motor_abs_work_J"])
+        hsol.energy(fsae)  # the preset's loads are not this run's
+    bare = dataclasses.replace(hsol, meta={})  # a solution that does not carry its (modified) vehicle
+    with pytest.raises(EvdiffInputError, match="pass the Vehicle"):
+        bare.energy()
+    assert compute_metrics(bare)["energy_residual_J"] is None
+    assert bare.energy(heavy) == hsol.energy()

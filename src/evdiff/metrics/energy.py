@@ -57,9 +57,19 @@ def vehicle_params(vehicle) -> dict[str, float]:
     :class:`~evdiff.parameters.vehicle.Vehicle`, or a mapping of them as it is."""
     if isinstance(vehicle, Mapping):
         return dict(vehicle)
+    hit = _PACKED.get(id(vehicle))
+    if hit is not None and hit[0] is vehicle:  # vehicles are frozen: packed once (a sweep asks per run)
+        return dict(hit[1])
     from evdiff.models.vehicle import pack_vehicle
 
-    return VEHICLE.unpack(pack_vehicle(vehicle, vehicle.magic_formula()))
+    vp = VEHICLE.unpack(pack_vehicle(vehicle, vehicle.magic_formula()))
+    if len(_PACKED) >= 32:
+        _PACKED.clear()
+    _PACKED[id(vehicle)] = (vehicle, vp)
+    return dict(vp)
+
+
+_PACKED: dict[int, tuple[object, dict]] = {}
 
 
 def run_vehicle_params(sol, vehicle=None) -> dict[str, float]:
@@ -118,13 +128,13 @@ def contact_slip_velocity(signals, vehicle) -> dict[str, tuple[np.ndarray, np.nd
     R w_i = vx_i does not slide). The tyre's power on it, Fx v_long + Fy v_lat, is what the
     slip dissipates (<= 0 when the forces oppose the slip)."""
     vp = vehicle_params(vehicle)
-    vx, vy, r = (np.asarray(signals[n], dtype=float) for n in ("vx_mps", "vy_mps", "yaw_rate_radps"))
+    vx, vy, r = (np.ascontiguousarray(signals[n], dtype=float) for n in ("vx_mps", "vy_mps", "yaw_rate_radps"))
     lf, lr, df, dr = vp["lf_m"], vp["lr_m"], vp["track_front_m"], vp["track_rear_m"]
     pos = {"fl": (lf, 0.5 * df), "fr": (lf, -0.5 * df), "rr": (-lr, -0.5 * dr), "rl": (-lr, 0.5 * dr)}
     out = {}
     for wh in WHEELS:
         xi, yi = pos[wh]
-        delta = np.asarray(signals[f"steer_{wh}_rad"], dtype=float)
+        delta = np.ascontiguousarray(signals[f"steer_{wh}_rad"], dtype=float)
         cd, sd = np.cos(delta), np.sin(delta)
         ux, uy = vx - yi * r, vy + xi * r  # wheel-centre velocity, body frame (E8)
         vxi, vyi = ux * cd + uy * sd, -ux * sd + uy * cd  # ... in the wheel frame
@@ -132,10 +142,10 @@ def contact_slip_velocity(signals, vehicle) -> dict[str, tuple[np.ndarray, np.nd
     return out
 
 
-def _interval(plus, minus, t):
-    """Work over each interval [t_k, t_k+1]: trapezoid of the value just after t_k
-    (``plus[k]``) and just before t_k+1 (``minus[k+1]``)."""
-    return 0.5 * (plus[:-1] + minus[1:]) * np.diff(t)
+def _interval(plus, minus, dt):
+    """Work over each interval [t_k, t_k+1] of length ``dt[k]``: trapezoid of the value just
+    after t_k (``plus[k]``) and just before t_k+1 (``minus[k+1]``)."""
+    return 0.5 * (plus[:-1] + minus[1:]) * dt
 
 
 def _cumulative(dw):
@@ -160,14 +170,15 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
     to every logged instant (and ``time_s``).
     """
     vp = vehicle_params(vehicle)
-    t = np.asarray(signals["time_s"], dtype=float)
+    t = np.ascontiguousarray(signals["time_s"], dtype=float)
+    dt = np.diff(t)
     if len(t) < 1:
         raise EvdiffInputError("the run logged no rows: it has no energy ledger")
     s = {}
 
     def sig(name):
         if name not in s:
-            s[name] = np.asarray(signals[name], dtype=float)
+            s[name] = np.ascontiguousarray(signals[name], dtype=float)  # a log column is strided
         return s[name]
 
     vx, vy, r = sig("vx_mps"), sig("vy_mps"), sig("yaw_rate_radps")
@@ -184,9 +195,9 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
         plus = sig(f"torque_{m}_Nm") * speed
         lagged = vp[f"motor_{m}_time_constant_s"] > 0.0  # a lagged torque is continuous: the output is both
         minus = (sig(f"torque_{m}_Nm") if lagged else sig(f"torque_{m}_state_Nm")) * speed
-        dw[f"motor_{m}_drive_work_J"] = _interval(np.maximum(plus, 0.0), np.maximum(minus, 0.0), t)
-        dw[f"motor_{m}_regen_work_J"] = _interval(np.minimum(plus, 0.0), np.minimum(minus, 0.0), t)
-        dw[f"motor_{m}_abs_work_J"] = _interval(np.abs(plus), np.abs(minus), t)
+        dw[f"motor_{m}_drive_work_J"] = _interval(np.maximum(plus, 0.0), np.maximum(minus, 0.0), dt)
+        dw[f"motor_{m}_regen_work_J"] = _interval(np.minimum(plus, 0.0), np.minimum(minus, 0.0), dt)
+        dw[f"motor_{m}_abs_work_J"] = _interval(np.abs(plus), np.abs(minus), dt)
         if m in _AXLES and vp[f"diff_{m}_type"] == DIFF_LSD:
             # limited-slip clutch: it passes `transfer` from the right wheel to the left, so the
             # wheels take T w_m + transfer (w_l - w_r); slipping, |transfer| is its capacity
@@ -197,7 +208,7 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
             t_minus = sig(f"torque_{m}_Nm") if lagged else sig(f"torque_{m}_state_Nm")
             cap = 0.5 * (vp[f"diff_{m}_preload_Nm"] + vp[f"diff_{m}_locking"] * np.abs(t_minus))
             d_minus = -cap * np.abs(slip)
-            dw[f"differential_friction_{m}_J"] = _interval(d_plus, d_minus, t)
+            dw[f"differential_friction_{m}_J"] = _interval(d_plus, d_minus, dt)
 
     # --- per wheel: tyre slip power F . v_slip, rolling resistance, friction brake (E8, E19)
     slip = contact_slip_velocity(signals, vp)
@@ -205,11 +216,11 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
     for wh in WHEELS:
         fx, fy, fz, delta = sig(f"fx_{wh}_N"), sig(f"fy_{wh}_N"), sig(f"fz_{wh}_N"), sig(f"steer_{wh}_rad")
         p_long, p_lat = fx * slip[wh][0], fy * slip[wh][1]
-        dw[f"tyre_slip_longitudinal_{wh}_J"] = _interval(p_long, p_long, t)
-        dw[f"tyre_slip_lateral_{wh}_J"] = _interval(p_lat, p_lat, t)
+        dw[f"tyre_slip_longitudinal_{wh}_J"] = _interval(p_long, p_long, dt)
+        dw[f"tyre_slip_lateral_{wh}_J"] = _interval(p_lat, p_lat, dt)
         # rolling resistance a Fz, against the spin and smoothed through w = 0 (E19)
         p_rr = -vp["rolling_resistance_arm_m"] * fz * w[wh] ** 2 / np.maximum(np.abs(w[wh]), 1.0)
-        dw[f"rolling_resistance_{wh}_J"] = _interval(p_rr, p_rr, t)
+        dw[f"rolling_resistance_{wh}_J"] = _interval(p_rr, p_rr, dt)
         # friction brake: signed against the spin; without a brake lag it follows the held demand
         b = sig(f"brake_torque_{wh}_Nm")
         b_plus = b * w[wh]
@@ -220,7 +231,7 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
             demand = sig("brake_demand")
             held = np.concatenate(([0.0], demand[:-1]))  # the demand held over the period ending here
             b_minus = -np.abs(w[wh]) * held * b_max
-        dw[f"brake_{wh}_work_J"] = _interval(b_plus, b_minus, t)
+        dw[f"brake_{wh}_work_J"] = _interval(b_plus, b_minus, dt)
         # the lateral force in body axes and its lever about the roll axis (E3b, E3c)
         lever = h - (vp["roll_centre_height_front_m"] if wh in _FRONT else vp["roll_centre_height_rear_m"])
         lever_fyb = lever_fyb + lever * (fx * np.sin(delta) + fy * np.cos(delta))
@@ -228,9 +239,9 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
     # --- roll: damper (E4), and the lateral forces' roll work that the uncoupled model takes from nowhere
     c_roll = vp["roll_damping_front_Nms_per_rad"] + vp["roll_damping_rear_Nms_per_rad"]
     p_damp = -c_roll * p * p
-    dw["roll_damping_work_J"] = _interval(p_damp, p_damp, t)
+    dw["roll_damping_work_J"] = _interval(p_damp, p_damp, dt)
     p_src = p * lever_fyb
-    dw["roll_coupling_source_J"] = _interval(p_src, p_src, t)
+    dw["roll_coupling_source_J"] = _interval(p_src, p_src, dt)
 
     # --- stored energy at every row (state only: exact at the samples)
     k_roll = vp["roll_stiffness_front_Nm_per_rad"] + vp["roll_stiffness_rear_Nm_per_rad"]
@@ -243,12 +254,18 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
         "potential_roll_spring_change_J": 0.5 * k_roll * phi * phi,
         "potential_gravity_change_J": m_s_g_hs * (np.cos(phi) - 1.0),  # the sprung CG sinks as it rolls out
     }
-    cum = {k: _cumulative(v) for k, v in dw.items()}
-    cum.update({k: v - v[0] for k, v in stored.items()})
+    if cumulative:  # every term from the first row to each row
+        cum = {k: _cumulative(v) for k, v in dw.items()}
+        cum.update({k: v - v[0] for k, v in stored.items()})
+        zero = np.zeros_like(t)
+    else:  # the run's totals only (what the metrics ask of every run: no cumulative arrays)
+        cum = {k: float(np.sum(v)) for k, v in dw.items()}
+        cum.update({k: float(v[-1] - v[0]) for k, v in stored.items()})
+        zero = 0.0
 
     def total(prefix, suffix=""):
         keys = [k for k in cum if k.startswith(prefix) and k.endswith(suffix)]
-        return sum((cum[k] for k in keys), np.zeros_like(t))
+        return sum((cum[k] for k in keys), zero)
 
     out = {"time_s": t}
     for m in motors:
@@ -276,11 +293,11 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
     out["roll_coupling_source_J"] = cum["roll_coupling_source_J"]
     for k in stored:
         out[k] = cum[k]
-    out["energy_change_J"] = sum((cum[k] for k in stored), np.zeros_like(t))
+    out["energy_change_J"] = sum((cum[k] for k in stored), zero)
     out["work_J"] = (out["motor_work_J"] + out["brake_work_J"] + out["tyre_slip_work_J"]
                      + out["rolling_resistance_work_J"] + out["roll_damping_work_J"]
                      + out["differential_friction_work_J"] + out["roll_coupling_source_J"])
     out["residual_J"] = out["work_J"] - out["energy_change_J"]
     if cumulative:
         return out
-    return {k: float(v[-1]) for k, v in out.items() if k != "time_s"}
+    return {k: float(v) for k, v in out.items() if k != "time_s"}

@@ -234,7 +234,8 @@ class Simulation:
             meta={"sample_time_s": self.ts, "max_step_s": self.h_max, "compiled": self.compiled,
                   "method": self.method,
                   "sensors": None if self.sensing is None else _sensors_name(self.sensing.sensors),
-                  "estimator": None if self.sensing is None else self.sensing.estimator})
+                  "estimator": None if self.sensing is None else self.sensing.estimator,
+                  "vehicle": self.vehicle})  # what the energy ledger needs (docs/energy.md)
 
 
 def _sensors_name(sensors) -> str:
