@@ -11,6 +11,7 @@ import pytest
 
 from evdiff.errors import EvdiffInputError
 from evdiff.metrics import compute_metrics, contact_slip_velocity
+from evdiff.metrics.energy import TOTALS
 from evdiff.parameters.vehicle import load_vehicle
 from evdiff.scenarios import Scenario, sine
 from evdiff.simulation import Simulation, StabilityLimits
@@ -135,6 +136,7 @@ def test_the_ledger_in_a_solution_and_in_the_metrics(run, fsae):
     guessed: its metric columns are None."""
     sol = run("side-slip-pid", "step-0.1")
     totals = sol.energy()
+    assert set(TOTALS) <= set(totals)
     cum = sol.energy(cumulative=True)
     assert cum.columns[0] == "time_s" and len(cum) == len(sol)
     for k in ("motor_work_J", "tyre_slip_work_J", "residual_J"):
