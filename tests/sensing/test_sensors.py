@@ -133,3 +133,21 @@ def test_the_automotive_preset_loads_and_every_value_has_a_reason():
     for line in (PRESETS / "automotive.yaml").read_text().splitlines():
         if ":" in line and not line.lstrip().startswith("#") and line.split(":", 1)[1].strip():
             assert "#" in line, line
+
+
+@pytest.mark.parametrize("content, words", [
+    (b"\x00\x01\xfe\xff binary", r"s\.yaml.*(binary|UTF-8)"),
+    (b"yaw_rate: {noise_std: 0.1}\nyaw_rate: {noise_std: 0.2}\n", r"s\.yaml.*lines 1 and 2.*twice"),
+    (b"ay: {bias: .nan}\n", r"s\.yaml.*channel 'ay'.*bias"),
+    (b"- a\n- list\n", r"s\.yaml.*mapping"),
+])
+def test_a_bad_sensors_file_is_one_input_error_naming_the_file(tmp_path, content, words):
+    """A sensors file goes through the same YAML layer as vehicle files: a binary file, a key
+    given twice, a NaN or a file that is not a mapping of channels is one EvdiffInputError
+    that names the file (the CLI prints it as one line), never a traceback."""
+    from evdiff.errors import EvdiffInputError
+
+    f = tmp_path / "s.yaml"
+    f.write_bytes(content)
+    with pytest.raises(EvdiffInputError, match=words):
+        load_sensors(f)

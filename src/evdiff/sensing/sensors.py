@@ -22,14 +22,20 @@ from pathlib import Path
 from typing import Mapping
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from evdiff._jit import njit
+from evdiff._yamlfile import read_yaml
+from evdiff.errors import EvdiffInputError, quote
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_AX, M_AY, M_DELTA, M_R, M_SOG, M_TQ, M_W1, MOTORS, N_MEAS
 
 PRESETS = Path(__file__).parent / "presets"
+
+
+class SensorsError(EvdiffInputError):
+    """A sensor set that cannot be used: names the file or preset, the channel and the bound."""
+
 MAX_DELAY_SAMPLES = 100
 """Longest delay a channel may have, in controller samples (the ring buffers' length - 1):
 100 ms at 1 kHz, already longer than any sensor on a car's bus."""
@@ -134,16 +140,18 @@ def load_sensors(name_or_path: str | Path | Mapping = "ideal") -> Sensors:
             p = PRESETS / f"{p.name}.yaml"
         if not p.exists():
             names = sorted(q.stem for q in PRESETS.glob("*.yaml"))
-            raise ValueError(f"sensors: no preset or file '{name_or_path}' (presets: {', '.join(names)})")
-        data, source = yaml.safe_load(p.read_text()) or {}, p.name
+            raise SensorsError(f"sensors: no preset or file {quote(str(name_or_path))} (presets: {', '.join(names)})")
+        data, source = read_yaml(p, SensorsError)[0] or {}, p.name
+        if not isinstance(data, Mapping):
+            raise SensorsError(f"{source}: expected a mapping of sensor channels, got {type(data).__name__}")
     try:
         return Sensors.model_validate(data)
     except ValidationError as err:
         e = err.errors()[0]
         where = ".".join(str(x) for x in e["loc"])
         channel = str(e["loc"][0]) if e["loc"] else "?"
-        raise ValueError(f"{source}: channel '{channel}': setting '{where}': {e['msg']}"
-                         f" (got {e.get('input')!r})") from None
+        raise SensorsError(f"{source}: channel '{channel}': setting '{where}': {e['msg']}"
+                           f" (got {quote(e.get('input'))})") from None
 
 
 def pack(sensors: Sensors, ts: float) -> np.ndarray:
@@ -151,7 +159,7 @@ def pack(sensors: Sensors, ts: float) -> np.ndarray:
     Refuses a delay that is not a whole number of samples or longer than
     :data:`MAX_DELAY_SAMPLES`, and a rate above 1/ts, naming the channel."""
     if not (math.isfinite(ts) and ts > 0):
-        raise ValueError(f"sensors: the controller sample time ts must be > 0 s, got {ts!r}")
+        raise SensorsError(f"sensors: the controller sample time ts must be > 0 s, got {ts!r}")
     values = {"sample_time_s": ts, "seed": float(sensors.seed)}
     for name, channel, row in SIGNALS:
         ch = getattr(sensors, channel)
@@ -159,13 +167,13 @@ def pack(sensors: Sensors, ts: float) -> np.ndarray:
         ch = ch or SensorChannel()
         k = ch.delay_s / ts
         if abs(k - round(k)) > 1e-6 * max(1.0, k):
-            raise ValueError(f"sensors: channel '{channel}': delay_s = {ch.delay_s} s is not a whole multiple "
+            raise SensorsError(f"sensors: channel '{channel}': delay_s = {ch.delay_s} s is not a whole multiple "
                              f"of the controller sample time ts = {ts} s")
         if round(k) > MAX_DELAY_SAMPLES:
-            raise ValueError(f"sensors: channel '{channel}': delay_s = {ch.delay_s} s is longer than "
+            raise SensorsError(f"sensors: channel '{channel}': delay_s = {ch.delay_s} s is longer than "
                              f"{MAX_DELAY_SAMPLES} samples of ts = {ts} s")
         if ch.rate_Hz * ts > 1.0 + 1e-9:
-            raise ValueError(f"sensors: channel '{channel}': rate_Hz = {ch.rate_Hz} is above the controller's "
+            raise SensorsError(f"sensors: channel '{channel}': rate_Hz = {ch.rate_Hz} is above the controller's "
                              f"rate 1/ts = {1 / ts:g} Hz (it could not be seen)")
         vals = {"row": row, "present": 1.0 if present else 0.0,
                 "period_samples": 0.0 if ch.rate_Hz == 0 else 1.0 / (ch.rate_Hz * ts),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from types import ModuleType
 
+from evdiff.errors import EvdiffInputError
 from evdiff.sensing.estimators import blend, ekf, kinematic, linear_kf
 
 _REGISTRY: dict[str, ModuleType] = {m.NAME: m for m in (kinematic, linear_kf, ekf, blend)}
@@ -19,4 +20,4 @@ def estimator(name: str) -> ModuleType:
     try:
         return _REGISTRY[name]
     except KeyError:
-        raise ValueError(f"unknown estimator '{name}' (estimators: {', '.join(_REGISTRY)})") from None
+        raise EvdiffInputError(f"unknown estimator '{name}' (estimators: {', '.join(_REGISTRY)})") from None
