@@ -193,3 +193,18 @@ def test_the_run_limit_counts_before_generating_and_can_be_raised(tiny_spec):
     rs = resolve_spec(spec, max_runs=4)
     it = rs.iter_runs()
     assert next(it)["run_index"] == 0 and rs.n_runs == 4 == len(rs.runs())
+
+
+def test_the_stability_summary_says_none_for_a_stable_run_without_a_metric_window():
+    """A stable run whose metric window held no samples has e_beta None (NaN in the table):
+    its cell reads 'none' and it is left out of the mean, never formatted as a number."""
+    import pandas as pd
+
+    from evdiff.sweeps.stability_map import AMP, SPEED, summary_markdown
+
+    df = pd.DataFrame({"controller": ["equal-torque"] * 2, SPEED: [15.0, 20.0], AMP: [0.1, 0.1],
+                       "stable": [True, True], "cause": ["stable", "stable"], "error": [None, None],
+                       "e_beta": [0.005, None]})
+    md = summary_markdown(df)
+    assert "| 0.1 | 5.0 | none |" in md
+    assert "mean e_beta on the 1 cells" in md

@@ -12,6 +12,8 @@ folder: ``pandas.read_parquet(out_dir / "runs")``), the figure and summary in ``
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -71,12 +73,15 @@ def _cells(df, controller):
         if isinstance(err, str) and err:
             bad[i, j], lab[i, j] = True, "error"
             continue
-        eb[i, j] = r["e_beta"]
+        # e_beta is None (NaN in the table) when the run's metric window held no samples
+        e_beta = r["e_beta"]
+        e_beta = float(e_beta) if e_beta is not None else math.nan
+        eb[i, j] = e_beta
         if not bool(r["stable"]):
             bad[i, j] = True
             lab[i, j] = SHORT_CAUSE.get(r["cause"], str(r["cause"]))
         else:
-            lab[i, j] = f"{1e3 * r['e_beta']:.1f}"
+            lab[i, j] = f"{1e3 * e_beta:.1f}" if math.isfinite(e_beta) else "none"
     return speeds, amps, eb, lab, bad
 
 
