@@ -80,7 +80,9 @@ class _Evaluator:
             if isinstance(res, Exception):
                 raise RuntimeError(f"an evaluation task failed: {type(res).__name__}: {res}")
             for k, r in zip(keys[i:i + n], res):
-                out[k] = self.store.add(todo[k], r)
+                # a probe of the identifiability check is stored (a re-run replays it) but
+                # marked: it is not one of the fit's evaluations, so it never becomes the best
+                out[k] = self.store.add(todo[k], r if budgeted else {**r, "probe": True})
                 self.simulated += 1
                 if self.progress:
                     self.progress(1)
@@ -153,8 +155,9 @@ def calibrate(cal, out_dir, executor="serial", workers=None, scheduler=None, max
                 message = str(res.message)
             except _Budget:
                 pass
-            # the best of this spec's evaluations (DE's own or the polish's)
-            recs = [store.records[k] for k in store.order]
+            # the best of this spec's evaluations (DE's own or the polish's; not the probes of
+            # an earlier run's identifiability check, else a re-run would probe around another point)
+            recs = [store.records[k] for k in store.order if not store.records[k].get("probe")]
             best = min(recs, key=lambda r: r["cost"])
             x_best = np.array(best["x"])
             pairs = probe_points(x_best, cal.bounds, cal.spec.identifiability.step)
