@@ -31,7 +31,8 @@ from numba.core.dispatcher import Dispatcher
 # the folders whose sources are compiled (kernels, and the constants they read)
 _KERNEL_FOLDERS = ("tyre", "roads", "models", "controllers", "drivers", "scenarios", "sensing", "simulation")
 # shared kernels and the layouts they index with, outside those folders
-_KERNEL_FILES = (Path(__file__).parent / "_tables.py", Path(__file__).parent / "layout.py")
+_KERNEL_FILES = (Path(__file__).parent / "_tables.py", Path(__file__).parent / "layout.py",
+                 Path(__file__).parent / "_mathfn.py")
 
 
 def _fingerprint() -> str:
