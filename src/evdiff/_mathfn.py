@@ -1,19 +1,26 @@
 """atan, sin and cos as short polynomials: the transcendentals of the physics kernels.
 
-Why. A closed-loop sample of the paper's car evaluates ~17 atan, ~11 sin and ~6 cos per
-right-hand side; through libm these were about half of a run's time (each an opaque call of
-~5 ns that the compiler can neither inline nor schedule around). The functions here are
-plain arithmetic the compiler inlines: the same Python source is compiled by numba and runs
-as Python under ``NUMBA_DISABLE_JIT=1``, and because every operation is an IEEE double
-operation in a fixed order (no fastmath, no fused multiply-add) both give the same bits.
+Why, and where it is used. Through libm each atan, sin and cos is an opaque call the
+compiler can neither inline nor vectorise. The functions here are plain arithmetic with
+no data-dependent branch, so a loop over many runs at once (a batch of a sweep, stepped in
+lockstep) can be vectorised by LLVM, which libm's calls prevent. The same Python source is
+compiled by numba and runs as Python under ``NUMBA_DISABLE_JIT=1``, and because every
+operation is an IEEE double operation in a fixed order (no fastmath, no fused multiply-add)
+both give the same bits. The single-run closed loop does *not* use them: measured on the
+paper's 15 s sine with the side-slip PID, the polynomial sin and cos in the tyre and the
+vehicle model made a run 17.7 ms against libm's 14.5 ms (best of 30, alternating processes,
+benchmarks/mathfn_cost.py for the functions alone): in scalar code glibc's small-argument
+fast paths (no range reduction below ~0.86 rad, one polynomial) beat a branch-free
+evaluation of both polynomials, and the inlined bodies made the compile 1.5-2x longer.
 
 How (the classical Cody-Waite / Cephes construction, written here from its description):
 
-- ``atan(x)``: odd symmetry, then the argument is reduced to |t| <= tan(pi/8) ~ 0.414 by
-  atan(x) = pi/2 + atan(-1/x) for x > tan(3 pi/8) and atan(x) = pi/4 + atan((x-1)/(x+1))
-  for 0.66 < x <= tan(3 pi/8); on the reduced range atan(t) = t + t z P(z)/Q(z), z = t^2,
-  with the degree 4/5 rational approximation of Cephes' ``atan.c`` (Moshier, public
-  domain); pi/2 and pi/4 carry their rounding error as a separate tail.
+- ``atan(x)``: odd symmetry, then atan(x) = atan(c) + atan((x - c)/(1 + c x)) about the
+  nearest of c = 0, 1/2, 1, 3/2, inf (the split of fdlibm's ``s_atan.c``, Sun, freely
+  distributable), which leaves |t| <= 7/16 with one division; there atan(t) is fdlibm's
+  degree-11 polynomial in t^2, evaluated as two interleaved halves in t^4 (no second
+  division, and twice the instruction-level parallelism of one Horner chain); atan(c) is
+  added as a double and its rounding error as a separate tail.
 - ``sin(x)``, ``cos(x)``: n = round(x 2/pi), r = x - n pi/2 with pi/2 split into three
   33-bit parts (so n * part is exact for |n| < 2^20) and a tail, which keeps r accurate to
   a few 1e-32 even where x is near a multiple of pi/2; then sin r and cos r on |r| <= pi/4
@@ -40,35 +47,38 @@ __all__ = ["atan", "sin", "cos", "sincos", "REDUCE_MAX_RAD"]
 
 # --- atan ------------------------------------------------------------------------------
 
-_T3P8 = 2.41421356237309504880  # tan(3 pi/8)
-_PIO2_HI = 1.5707963267948966  # pi/2 rounded to double
-_PIO4_HI = 0.7853981633974483  # pi/4 rounded to double
-_PIO2_LO = 6.123233995736766e-17  # pi/2 - _PIO2_HI
-_PIO4_LO = 3.061616997868383e-17  # pi/4 - _PIO4_HI
+# atan(x) = atan(c) + atan((x - c)/(1 + c x)) about c = 0, 1/2, 1, 3/2, inf (fdlibm's split);
+# atan(c) as a double and the rest of it (hi + lo)
+_ATAN_HI = (0.0, 4.63647609000806093515e-01, 7.85398163397448278999e-01, 9.82793723247329054082e-01,
+            1.57079632679489655800e00)
+_ATAN_LO = (0.0, 2.26987774529616870924e-17, 3.06161699786838301793e-17, 1.39033110312309984516e-17,
+            6.12323399573676603587e-17)
+_H1, _H2, _H3, _H4 = _ATAN_HI[1:]
+_L1, _L2, _L3, _L4 = _ATAN_LO[1:]
+# atan(t) = t - t (z A_odd(z^2) + z^2 A_even(z^2)), z = t^2, |t| <= 7/16 (fdlibm's minimax)
+_A0, _A1, _A2, _A3, _A4, _A5, _A6, _A7, _A8, _A9, _A10 = (
+    3.33333333333329318027e-01, -1.99999999998764832476e-01, 1.42857142725034663711e-01,
+    -1.11111104054623557880e-01, 9.09088713343650656196e-02, -7.69187620504482999495e-02,
+    6.66107313738753120669e-02, -5.83357013379057348645e-02, 4.97687799461593236017e-02,
+    -3.65315727442169155270e-02, 1.62858201153657823623e-02)
 
-# Cephes atan.c: atan(t) = t + t z P(z)/Q(z), z = t^2, |t| <= 0.4142 (Q monic, degree 5)
-_AP0, _AP1, _AP2, _AP3, _AP4 = (-8.750608600031904122785e-01, -1.615753718733365076637e01,
-                                -7.500855792314704667340e01, -1.228866684490136173410e02,
-                                -6.485021904942025371773e01)
-_AQ1, _AQ2, _AQ3, _AQ4, _AQ5 = (2.485846490142306297962e01, 1.650270098316988542046e02,
-                                4.328810604912902668951e02, 4.853903996359136964868e02,
-                                1.945506571482613964425e02)
 
-
-@njit(inline="always")
+@njit
 def atan(x):
-    """Arc tangent of ``x`` (rad, in [-pi/2, pi/2]), within 2 ulp of libm's."""
+    """Arc tangent of ``x`` (rad, in [-pi/2, pi/2]), within 1 ulp of libm's."""
     a = abs(x)
-    big = a > _T3P8
-    mid = a > 0.66
-    # the three reductions, computed on every path and selected (NaN falls through as NaN)
-    t = -1.0 / a if big else ((a - 1.0) / (a + 1.0) if mid else a)
-    base = _PIO2_HI if big else (_PIO4_HI if mid else 0.0)
-    tail = _PIO2_LO if big else (_PIO4_LO if mid else 0.0)
+    # the interval of |x|, each bound 1/16 past the midpoint of two centres; one division
+    i1, i2, i3, i4 = a >= 0.4375, a >= 0.6875, a >= 1.1875, a >= 2.4375
+    num = -1.0 if i4 else (a - 1.5 if i3 else (a - 1.0 if i2 else (2.0 * a - 1.0 if i1 else a)))
+    den = a if i4 else (1.0 + 1.5 * a if i3 else (a + 1.0 if i2 else (2.0 + a if i1 else 1.0)))
+    hi = _H4 if i4 else (_H3 if i3 else (_H2 if i2 else (_H1 if i1 else 0.0)))
+    lo = _L4 if i4 else (_L3 if i3 else (_L2 if i2 else (_L1 if i1 else 0.0)))
+    t = num / den
     z = t * t
-    p = (((_AP0 * z + _AP1) * z + _AP2) * z + _AP3) * z + _AP4
-    q = ((((z + _AQ1) * z + _AQ2) * z + _AQ3) * z + _AQ4) * z + _AQ5
-    y = base + ((t * (z * p / q) + tail) + t)
+    w = z * z
+    s1 = z * (_A0 + w * (_A2 + w * (_A4 + w * (_A6 + w * (_A8 + w * _A10)))))
+    s2 = w * (_A1 + w * (_A3 + w * (_A5 + w * (_A7 + w * _A9))))
+    y = hi - ((t * (s1 + s2) - lo) - t)
     return math.copysign(y, x)
 
 
@@ -76,7 +86,7 @@ def atan(x):
 
 REDUCE_MAX_RAD = 1.0e5
 """Largest |x| the polynomial sin and cos reduce themselves; beyond it (and for inf, NaN)
-they call libm. Chosen: n = round(x 2/pi) < 2^17 there, far inside the 2^20 for which the
+they call libm (non-finite x give NaN, compiled and as Python alike). Chosen: n = round(x 2/pi) < 2^17 there, far inside the 2^20 for which the
 33-bit parts of pi/2 times n are exact."""
 
 _TWO_OVER_PI = 0.6366197723675814  # 2/pi rounded
@@ -128,28 +138,30 @@ def _sincos_small(x):
     cx = s if swap else c
     sx = -sx if (q & 2) == 2 else sx
     cx = -cx if ((q + 1) & 2) == 2 else cx
-    return sx, cx
+    return (x if x == 0.0 else sx), cx  # sin(-0) = -0 (the polynomial's products lose the sign)
 
 
-@njit(inline="always")
+@njit
 def sin(x):
     """Sine of ``x`` (rad), within 2 ulp of libm's."""
     if abs(x) <= REDUCE_MAX_RAD:  # False for inf and NaN
         return _sincos_small(x)[0]
-    return math.sin(x)
+    return math.sin(x) if math.isfinite(x) else x - x  # NaN for inf, as compiled (Python's math.sin raises)
 
 
-@njit(inline="always")
+@njit
 def cos(x):
     """Cosine of ``x`` (rad), within 2 ulp of libm's."""
     if abs(x) <= REDUCE_MAX_RAD:
         return _sincos_small(x)[1]
-    return math.cos(x)
+    return math.cos(x) if math.isfinite(x) else x - x
 
 
-@njit(inline="always")
+@njit
 def sincos(x):
     """``(sin x, cos x)`` with one argument reduction."""
     if abs(x) <= REDUCE_MAX_RAD:
         return _sincos_small(x)
+    if not math.isfinite(x):
+        return x - x, x - x
     return math.sin(x), math.cos(x)

@@ -24,7 +24,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from evdiff import _mathfn as mfn
 from evdiff._jit import njit
 from evdiff.models.layout import (
     A_AX, A_AY, A_ALPHA, A_DELTA, A_FX, A_FY, A_FZ, A_GAMMA, A_KAPPA, A_MU, A_PDOT, A_RDOT, A_TBRK, A_TDRV,
@@ -194,7 +193,7 @@ def front_steer(vp, delta):
     ``(d1, c1, s1, d2, c2, s2)``. Ackermann geometry keeps the paper's single delta as the
     cot-average: cot(delta) = (cot d1 + cot d2)/2 (docs/model.md section 2)."""
     if vp[V_ACK] == 0.0:
-        c, s = mfn.cos(delta), mfn.sin(delta)
+        c, s = math.cos(delta), math.sin(delta)
         return delta, c, s, delta, c, s
     l = vp[V_LF] + vp[V_LR]
     t = math.tan(delta)
@@ -205,7 +204,7 @@ def front_steer(vp, delta):
     # (to rounding) for every y, without four transcendentals per control sample
     c1 = 1.0 / math.sqrt(1.0 + y1 * y1)
     c2 = 1.0 / math.sqrt(1.0 + y2 * y2)
-    return mfn.atan(y1), c1, y1 * c1, mfn.atan(y2), c2, y2 * c2
+    return math.atan(y1), c1, y1 * c1, math.atan(y2), c2, y2 * c2
 
 
 @njit
@@ -290,7 +289,7 @@ def _make_outputs(road_varies: bool):
         # the road's friction at each contact point (under the wheel centre, roll neglected)
         mu_uniform, cpsi, spsi = rp[R_FRICTION], 1.0, 0.0
         if road_varies:
-            cpsi, spsi = mfn.cos(x[S_PSI]), mfn.sin(x[S_PSI])
+            cpsi, spsi = math.cos(x[S_PSI]), math.sin(x[S_PSI])
         for i in range(4):
             # wheel positions (docs/model.md section 2)
             if i < 2:
@@ -309,7 +308,7 @@ def _make_outputs(road_varies: bool):
             elif i == 1 and vp[V_CDF] == 0.0:
                 cd, sd = u[U_C2], u[U_S2]
             else:
-                cd, sd = mfn.cos(di), mfn.sin(di)
+                cd, sd = math.cos(di), math.sin(di)
             # wheel-centre velocity in the wheel frame (E8 and its lateral companion)
             ux = vx - yi * r
             uy = vy + xi * r
@@ -320,7 +319,7 @@ def _make_outputs(road_varies: bool):
             kappa = (rw * x[S_W1 + i] - vxi) / den
             # ISO slip angle (E9): atan of the wheel-frame velocity = atan(...) - delta_i
             # (den > 0, so atan(vyi/den) is atan2(vyi, den), at two thirds of its cost)
-            alpha = mfn.atan(vyi / den)
+            alpha = math.atan(vyi / den)
             fz = aux[A_FZ + i]
             side = vp[V_SIDE_L] if (i == 0 or i == 3) else vp[V_SIDE_R]
             if road_varies:
@@ -348,7 +347,7 @@ def _make_outputs(road_varies: bool):
         # roll spring, damper (E4) and the sprung weight's moment when it moves sideways
         mx += -(vp[V_KF] + vp[V_KR]) * phi - (vp[V_CF] + vp[V_CR]) * p
         mx += demand - carried  # E10f: the springs' moment the wheels could not carry (0 unless both axles lift)
-        mx += vp[V_GRAV] * vp[V_MS] * G * vp[V_HS] * mfn.sin(phi)
+        mx += vp[V_GRAV] * vp[V_MS] * G * vp[V_HS] * math.sin(phi)
 
         aux[A_AX] = sum_fx / m
         aux[A_AY] = sum_fy / m
@@ -502,8 +501,8 @@ def _body(x, vp, aux, dx):
     dx[S_PHI] = x[S_P]
     dx[S_P] = aux[A_PDOT]
     psi = x[S_PSI]
-    dx[S_X] = vx * mfn.cos(psi) - vy * mfn.sin(psi)
-    dx[S_Y] = vx * mfn.sin(psi) + vy * mfn.cos(psi)
+    dx[S_X] = vx * math.cos(psi) - vy * math.sin(psi)
+    dx[S_Y] = vx * math.sin(psi) + vy * math.cos(psi)
     dx[S_PSI] = r
     # accelerations seen by the load transfer, lagged (module docstring)
     dx[S_AX] = (ax - x[S_AX]) / vp[V_TAUA]
@@ -525,7 +524,7 @@ def measure(x, u, aux, drv, t, meas):
     meas[M_T] = t
     meas[M_VX] = x[S_VX]
     meas[M_VY] = x[S_VY]
-    meas[M_BETA] = mfn.atan(x[S_VY] / max(x[S_VX], 1e-3))  # = atan2, the denominator is > 0
+    meas[M_BETA] = math.atan(x[S_VY] / max(x[S_VX], 1e-3))  # = atan2, the denominator is > 0
     meas[M_R] = x[S_R]
     meas[M_DELTA] = drv[D_STEER]
     meas[M_VX_TARGET] = drv[D_VX_TARGET]

@@ -43,7 +43,6 @@ from __future__ import annotations
 import math
 
 from evdiff._jit import njit
-from evdiff._mathfn import atan, cos, sin
 from evdiff.tyre.coefficients import (
     I_BREFF,
     I_DREFF,
@@ -229,7 +228,7 @@ def _curved(bx, e):
     """
     if e == 0.0:
         return bx
-    return bx - e * (bx - atan(bx))
+    return bx - e * (bx - math.atan(bx))
 
 
 @njit(inline="always")
@@ -238,7 +237,7 @@ def _low_speed_factor(p, vx):
     vxlow = p[I_VXLOW]
     avx = abs(vx)
     if avx < vxlow:  # implies vxlow > 0
-        return 0.5 * (1.0 - cos(math.pi * avx / vxlow))
+        return 0.5 * (1.0 - math.cos(math.pi * avx / vxlow))
     return 1.0
 
 
@@ -302,7 +301,7 @@ def _fx0(p, fz, dfz, dpi, kappa, gamma, lmux, red):
         ex *= 1.0 - pex4 * _sgn(kx)
     if ex > 1.0:
         ex = 1.0
-    fx0 = dx * sin(cx * atan(_curved(bx * kx, ex))) + svx  # 4.E9
+    fx0 = dx * math.sin(cx * math.atan(_curved(bx * kx, ex))) + svx  # 4.E9
     return fx0, kxk
 
 
@@ -318,10 +317,10 @@ def _kya(p, fz, fz0p, dpi, gamma):
         shape = 2.0 * y / (1.0 + y * y)
     else:
         if den != 0.0:
-            load = atan(num / den)
+            load = math.atan(num / den)
         else:  # atan(+-inf); fz >= 0 here
             load = 0.5 * math.pi if num > 0.0 else 0.0
-        shape = sin(pky4 * load)
+        shape = math.sin(pky4 * load)
     return (
         p[I_PKY1]
         * fz0p
@@ -377,7 +376,7 @@ def _fy0(p, fz, fz0p, dfz, dpi, alpha, gamma, lmuy, red):
             ey = 1.0
     cd = cy * dy
     by = kya / (cd + EPS_Y * _sgn_eps(cd))  # 4.E26
-    fy0 = dy * sin(cy * atan(_curved(by * ay, ey))) + svy  # 4.E19
+    fy0 = dy * math.sin(cy * math.atan(_curved(by * ay, ey))) + svy  # 4.E19
     return fy0, muy, kya, shy, svy, by, cy
 
 
@@ -390,7 +389,7 @@ def _cos_c_atan(c, y):
     1/sqrt(1 + y^2), the same number without two transcendentals."""
     if c == 1.0:
         return 1.0 / math.sqrt(1.0 + y * y)
-    return cos(c * atan(y))
+    return math.cos(c * math.atan(y))
 
 
 @njit(inline="always")
@@ -440,7 +439,7 @@ def _svyk(p, fz, dfz, muy, kappa, alpha, gamma):
         return 0.0
     ra = p[I_RVY4] * alpha
     dvyk = muy * fz * c / math.sqrt(1.0 + ra * ra)  # 4.E67, cos(atan(x)) = 1/sqrt(1+x^2)
-    return dvyk * sin(p[I_RVY5] * atan(p[I_RVY6] * kappa)) * p[I_LVYKA]  # 4.E66
+    return dvyk * math.sin(p[I_RVY5] * math.atan(p[I_RVY6] * kappa)) * p[I_LVYKA]  # 4.E66
 
 
 # --- public kernels -----------------------------------------------------------------------
@@ -569,7 +568,7 @@ def mf_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side, mu=1.0):
     )  # paper A60
     et = p[I_QEZ1] + p[I_QEZ2] * dfz + p[I_QEZ3] * dfz * dfz  # 4.E44
     if et != 0.0:
-        et *= 1.0 + (p[I_QEZ4] + p[I_QEZ5] * gamma) * _TWO_OVER_PI * atan(bt * ct * at)
+        et *= 1.0 + (p[I_QEZ4] + p[I_QEZ5] * gamma) * _TWO_OVER_PI * math.atan(bt * ct * at)
         if et > 1.0:
             et = 1.0
     br = p[I_QBZ9] * p[I_LKY] / lmuy + p[I_QBZ10] * by * cy  # 4.E45 (Cr = 1, 4.E46)
@@ -587,7 +586,7 @@ def mf_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side, mu=1.0):
         )
         * lmuy
         * _sgn(vx)
-        * cos(alpha)
+        * math.cos(alpha)
     )  # 4.E47
 
     # cos(alpha') = Vcx / (Vc + eps) with Vcy = tan(alpha) |Vcx| (4.E6, 4.E6a).
@@ -600,10 +599,10 @@ def mf_fx_fy_mz(p, fz, kappa, alpha, gamma, vx, pressure, side, mu=1.0):
     rk2 = rk * rk
     tat = math.tan(at)
     tar = math.tan(ar)
-    at_eq = atan(math.sqrt(tat * tat + rk2)) * _sgn(at)
-    ar_eq = atan(math.sqrt(tar * tar + rk2)) * _sgn(ar)
+    at_eq = math.atan(math.sqrt(tat * tat + rk2)) * _sgn(at)
+    ar_eq = math.atan(math.sqrt(tar * tar + rk2)) * _sgn(ar)
 
-    t = dt * cos(ct * atan(_curved(bt * at_eq, et))) * cos_ap  # 4.E73
+    t = dt * math.cos(ct * math.atan(_curved(bt * at_eq, et))) * cos_ap  # 4.E73
     t *= p[I_LFZO] * red  # LFZO as TNO/MFeval; low-speed factor
     bra = br * ar_eq
     mzr = dr / math.sqrt(1.0 + bra * bra) * red  # 4.E75, cos(atan(x)) with Cr = 1
@@ -688,4 +687,4 @@ def mf_effective_radius(p, fz, omega):
     if not cz > 0.0:
         return r_omega
     f = fz / fnom if fz > 0.0 else 0.0
-    return r_omega - (fnom / cz) * (p[I_DREFF] * atan(p[I_BREFF] * f) + p[I_FREFF] * f)
+    return r_omega - (fnom / cz) * (p[I_DREFF] * math.atan(p[I_BREFF] * f) + p[I_FREFF] * f)

@@ -1,0 +1,50 @@
+"""Cost of evdiff's polynomial atan/sin/cos (evdiff._mathfn) against libm's, in a plain
+compiled loop over 1e6 arguments of the range the tyre sees (|x| < 4); ns per call, best of 7.
+
+    python benchmarks/mathfn_cost.py
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numba
+import numpy as np
+
+from evdiff import _mathfn as M
+
+
+def _loop(f):
+    @numba.njit(cache=False)
+    def run(xs):
+        acc = 0.0
+        for i in range(xs.size):
+            acc += f(xs[i])
+        return acc
+    return run
+
+
+def main() -> None:
+    xs = np.random.default_rng(0).uniform(-4.0, 4.0, 1_000_000)
+    pairs = {"atan": (M.atan, numba.njit(lambda x: math.atan(x))),
+             "sin": (M.sin, numba.njit(lambda x: math.sin(x))),
+             "cos": (M.cos, numba.njit(lambda x: math.cos(x)))}
+    for name, (ours, libm) in pairs.items():
+        row = []
+        for f in (ours, libm):
+            run = _loop(f)
+            run(xs)
+            best = min(_t(run, xs) for _ in range(7))
+            row.append(best / xs.size * 1e9)
+        print(f"{name}: evdiff {row[0]:.2f} ns, libm {row[1]:.2f} ns, ratio {row[1] / row[0]:.2f}")
+
+
+def _t(run, xs):
+    t0 = time.perf_counter()
+    run(xs)
+    return time.perf_counter() - t0
+
+
+if __name__ == "__main__":
+    main()
