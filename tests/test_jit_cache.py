@@ -11,7 +11,46 @@ from evdiff import _jit
 
 
 def test_cache_folder_is_named_after_the_kernel_sources():
-    assert numba.config.CACHE_DIR.endswith(_jit._fingerprint())
+    """Editing any compiled source must start a fresh cache (stale cross-file machine code)."""
+    assert _jit.CACHE_DIR.endswith(_jit._fingerprint())
+
+
+_IMPORT = r"""
+import json, numba, evdiff.simulation
+from evdiff import _jit
+print(json.dumps([numba.config.CACHE_DIR, _jit.CACHE_DIR]))
+"""
+
+
+def test_importing_evdiff_leaves_numbas_cache_setting_alone(tmp_path):
+    """A user's own @njit(cache=True) functions must not land in evdiff's pruned folder:
+    evdiff's cache is under the platform's cache directory, numba's setting stays unset."""
+    import json
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["XDG_CACHE_HOME"] = str(tmp_path)
+    out = subprocess.run([sys.executable, "-c", _IMPORT], capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    numba_dir, ours = json.loads(out.stdout.strip().splitlines()[-1])
+    assert numba_dir == "" and ours.startswith(str(tmp_path / "evdiff" / "numba"))
+
+
+def test_the_cache_survives_moving_the_sources(tmp_path):
+    """Two clones of the same file share a cache entry: the stamp is the file's content and
+    evdiff's files are filed by their place in the package, not by their absolute path."""
+    import evdiff.tyre.mf61 as mf61
+
+    a, b = tmp_path / "a" / "k.py", tmp_path / "b" / "k.py"
+    for p in (a, b):
+        p.parent.mkdir()
+        p.write_text("def f(x):\n    return x\n")
+    os.utime(b, (1.0, 1.0))  # a different time stamp, as after a fresh clone
+    la, lb = (_jit._EvdiffLocator(mf61.mf_fx_fy_mz.py_func, str(p)) for p in (a, b))
+    assert la.get_source_stamp() == lb.get_source_stamp()
+    own = _jit._EvdiffLocator(mf61.mf_fx_fy_mz.py_func, mf61.__file__)
+    assert own.get_cache_path() == os.path.join(_jit.CACHE_DIR, "evdiff-tyre")
 
 
 def test_stale_sibling_folders_are_removed(tmp_path):
@@ -77,6 +116,26 @@ def test_kernels_without_reference_counting_read_and_write_their_callers_arrays(
     m = np.ones((3, 2))
     scale_rows(m, np.array([1.0, 2.0, 3.0]))
     assert m.tolist() == [[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]]
+
+
+@jit_disabled
+def test_a_first_call_that_compiles_says_so(caplog, monkeypatch):
+    """A cold start takes tens of seconds: the user must see one line saying why."""
+    import logging
+
+    monkeypatch.setattr(_jit, "NOTICE_AFTER_S", 0.0)
+
+    @_jit.njit(cache=False)
+    def twice(x):
+        return 2.0 * x
+
+    with caplog.at_level(logging.INFO, logger="evdiff"):
+        with _jit.compile_notice(twice, "twice"):
+            assert twice(1.5) == 3.0
+        with _jit.compile_notice(twice, "twice"):  # compiled now: no second line
+            twice(2.0)
+    lines = [r.getMessage() for r in caplog.records if "compiling" in r.getMessage()]
+    assert len(lines) == 1 and "twice" in lines[0]
 
 
 # -- the closed loop, a closure over its kernels, is cached across processes ---------------

@@ -5,26 +5,43 @@ Every kernel in evdiff is plain scalar Python over float64 arrays, decorated wit
 compile again); with ``NUMBA_DISABLE_JIT=1`` numba hands back the Python function itself,
 so the very same source runs as Python for debugging and coverage.
 
-Cache location. numba checks a cached kernel only against its *own* file's time stamp, so a
-kernel that calls one in another file (the vehicle model calls the tyre) would keep stale
-machine code after the callee changed. evdiff therefore keeps its cache in a folder named
-after a fingerprint of its compiled sources (the kernel folders and `_tables.py`) and the numba version:
-any change to them starts a fresh cache. The folder is ``$NUMBA_CACHE_DIR/evdiff-<fingerprint>`` if that
-variable is set, else ``~/.cache/evdiff/numba/<fingerprint>``; folders of older sources
-that no evdiff has started from for 30 days are removed.
+Cache location. numba checks a cached kernel only against its *own* file, so a kernel that
+calls one in another file (the vehicle model calls the tyre) would keep stale machine code
+after the callee changed. evdiff therefore keeps its cache in a folder named after a
+fingerprint of its compiled sources (the kernel folders, `_tables.py`, `layout.py`,
+`_mathfn.py`) and the numba version: any change to them starts a fresh cache. The folder is
+``$NUMBA_CACHE_DIR/evdiff-<fingerprint>`` if that variable is set (a user's choice wins),
+else ``<platform cache>/evdiff/numba/<fingerprint>`` (``$XDG_CACHE_HOME``, by default
+``~/.cache``); folders of older sources that no evdiff has started from for 30 days are
+removed. Only the functions compiled through :func:`njit` go there: importing evdiff leaves
+numba's own cache setting (``numba.config.CACHE_DIR``) alone, so a user's
+``@numba.njit(cache=True)`` functions stay where numba puts them.
+
+A cache that survives moving the sources. numba keys a cached function on its file's
+modification time and size and files it under a folder derived from the file's absolute
+path, so a second clone (or a ``git checkout`` that touches the files) compiles everything
+again. evdiff's locator files a function under its path inside the package and stamps it
+with the hash of the file's content: two clones of the same sources share one cache.
+
+First use. Compiling a new (plant, driver, controller) combination takes tens of seconds;
+:func:`compile_notice` logs one INFO line on the ``evdiff`` logger when a first call is
+still running after half a second (a load from the cache is faster than that), so a user
+knows why the first run waits.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
+import logging
 import os
+import threading
 from pathlib import Path
 
 import numba
 import numba.core.options
-from numba.core import config as _numba_config
-from numba.core.caching import FunctionCache
+from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator, _SourceFileBackedLocatorMixin
 from numba.core.dispatcher import Dispatcher
 
 
@@ -75,8 +92,63 @@ def _prune_stale(current: Path) -> None:
         pass
 
 
-_numba_config.CACHE_DIR = _cache_dir()
-_prune_stale(Path(_numba_config.CACHE_DIR))
+CACHE_DIR = _cache_dir()
+"""Where evdiff's compiled functions are cached (see the module docstring)."""
+_prune_stale(Path(CACHE_DIR))
+_ROOT = Path(__file__).resolve().parent
+
+
+class _EvdiffLocator(_SourceFileBackedLocatorMixin, _CacheLocator):
+    """Files a function under :data:`CACHE_DIR`: evdiff's own by their folder inside the
+    package, others by a hash of their folder; stamped with the content of their file."""
+
+    def __init__(self, py_func, py_file):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        path = Path(py_file).resolve()
+        try:
+            sub = path.parent.relative_to(_ROOT).as_posix() or "evdiff"
+            sub = "evdiff" if sub == "." else f"evdiff-{sub.replace('/', '-')}"
+        except ValueError:
+            sub = f"{path.parent.name}-{hashlib.sha1(str(path.parent).encode()).hexdigest()[:12]}"
+        self._cache_path = os.path.join(CACHE_DIR, sub)
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    def get_source_stamp(self):
+        return _file_digest(self._py_file)
+
+
+class _EvdiffCacheImpl(CompileResultCacheImpl):
+    _locator_classes = [_EvdiffLocator]
+
+
+class _EvdiffCache(FunctionCache):
+    """numba's function cache, in evdiff's folder, keyed by content (module docstring)."""
+
+    _impl_class = _EvdiffCacheImpl
+
+
+_log = logging.getLogger("evdiff")
+NOTICE_AFTER_S = 0.5  # a first call still running after this is compiling, not loading
+
+
+@contextlib.contextmanager
+def compile_notice(dispatcher, what: str):
+    """Around the first call of ``dispatcher``: log one INFO line if it is still running
+    after :data:`NOTICE_AFTER_S` (it is compiling ``what``)."""
+    if not isinstance(dispatcher, Dispatcher) or dispatcher.signatures:
+        yield
+        return
+    timer = threading.Timer(NOTICE_AFTER_S, _log.info,
+                            ("evdiff: compiling %s (first use, ~20-60 s; cached afterwards in %s)", what, CACHE_DIR))
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
 
 # cache=True writes the compiled machine code to the folder above, which is what makes the
 # second process start fast. fastmath stays off: the physics must give the same numbers as
@@ -125,7 +197,7 @@ def _file_digest(filename: str) -> str:
         return ""
 
 
-class _ClosureCache(FunctionCache):
+class _ClosureCache(_EvdiffCache):
     """numba's function cache with a closure key that holds across processes."""
 
     def _index_key(self, sig, codegen):
@@ -148,8 +220,8 @@ def njit(func=None, *, allocates: bool = False, **kwargs):
 
     def compile_(f):
         dispatcher = numba.njit(**options)(f)
-        if f.__closure__ and isinstance(dispatcher, Dispatcher) and options.get("cache"):
-            dispatcher._cache = _ClosureCache(f)
+        if isinstance(dispatcher, Dispatcher) and options.get("cache"):
+            dispatcher._cache = _ClosureCache(f) if f.__closure__ else _EvdiffCache(f)
         return dispatcher
 
     return compile_ if func is None else compile_(func)

@@ -44,7 +44,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from evdiff._jit import njit
+from evdiff._jit import compile_notice, njit
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import (
     CAUSE_COMMAND, CAUSE_NONFINITE, CAUSE_STIFF, COMMAND, D_TIME, DRIVER, INPUT, L_AUX, L_INPUT, L_STATE, L_T,
@@ -356,12 +356,22 @@ class Stepper:
     def begin(self) -> bool:
         """Begin the first sample; True if the run goes on (the measurement is in ``ws.meas``)."""
         w = self.ws
-        return bool(self._begin(self.k, w.x, w.u, w.aux, w.dx, w.drv, w.meas, self.vp, self.tp, self.rp,
-                                self.dp, self.lim, self.cfg, w.log, w.status, *self._z))
+        with compile_notice(self._begin, "the sample stepper of this car and driver"):
+            return bool(self._begin(self.k, w.x, w.u, w.aux, w.dx, w.drv, w.meas, self.vp, self.tp, self.rp,
+                                    self.dp, self.lim, self.cfg, w.log, w.status, *self._z))
+
+    def _first_advance(self) -> bool:
+        with compile_notice(self._advance, "the sample stepper of this car and driver"):
+            return self._advance_now()
 
     def advance(self) -> bool:
         """Finish this sample with the command in ``ws.cmd`` and begin the next; True if the
         run goes on."""
+        if self.k == 0:
+            return self._first_advance()
+        return self._advance_now()
+
+    def _advance_now(self) -> bool:
         w = self.ws
         self.k += 1
         return bool(self._advance(self.k - 1, w.x, w.u, w.aux, w.dx, w.work, w.drv, w.meas, w.cmd, self.vp,
@@ -379,6 +389,6 @@ def run_compiled(plant, driver, control, ws: Workspace, vp, tp, rp, dp, cp, cs, 
     # the cached loop without sensing is keyed on three arguments (as every caller asks for it)
     run = closed_loop(plant, driver, control) if sensing.kernel is None else closed_loop(plant, driver, control,
                                                                                          sensing.kernel)
-    run(
-        ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, rp, dp, cp, cs, lim, cfg, ws.log,
-        ws.status, sensing.sp, sensing.ss, sensing.ep, sensing.es)
+    with compile_notice(run, "the closed loop of this car, driver and controller"):
+        run(ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, rp, dp, cp, cs, lim, cfg, ws.log,
+            ws.status, sensing.sp, sensing.ss, sensing.ep, sensing.es)
