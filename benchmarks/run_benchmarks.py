@@ -29,6 +29,10 @@ What is measured:
    sees; the cold figures, with starting the workers, are printed too): 1 worker process,
    2 worker processes, a Dask LocalCluster of 2 workers on 127.0.0.1. Targets:
    2 proc / 1 proc >= 1.6, Dask / 2 proc >= 0.75.
+6. Cold start: a new process with an empty cache (fresh XDG_CACHE_HOME, no NUMBA_CACHE_DIR),
+   to the end of its first 15 s run: everything compiles. Target <= 5 s.
+7. Peak memory (ru_maxrss) of a process running one 1 h run at 1 kHz, for log_every 1, 10,
+   100. Target well under 1 GiB.
 """
 
 from __future__ import annotations
@@ -252,6 +256,51 @@ def bench_cold_start(repeats: int) -> dict:
             "in_process_median_s": statistics.median(inner)}
 
 
+def bench_cold_compile() -> dict:
+    """A new process with an empty cache (a fresh clone's first run): everything compiles.
+    Run in a fresh XDG_CACHE_HOME without NUMBA_CACHE_DIR, as a new user's first run is."""
+    with tempfile.TemporaryDirectory(prefix="evdiff-cold-") as tmp:
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+        env["XDG_CACHE_HOME"] = tmp
+        t0 = time.perf_counter()
+        res = subprocess.run([sys.executable, "-c", CHILD], capture_output=True, text=True, check=True, env=env)
+        wall = time.perf_counter() - t0
+    return {"wall_s": wall, "in_process_s": float(res.stdout.split()[0])}
+
+
+# -- 7. peak memory of a 1 h run ---------------------------------------------------------------
+MEMORY_CHILD = r"""
+import resource, sys
+from evdiff.scenarios import sine
+from evdiff.simulation import Simulation
+def sim(duration_s, log_every):
+    return Simulation("fsae-ev", "side-slip-pid", sine(0.1, frequency_Hz=1/6, speed_mps=15.0, onset_s=0.0,
+                      duration_s=duration_s), log_every=log_every)
+sim(15.0, 1).solve()
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+sol = sim(float(sys.argv[1]), int(sys.argv[2])).solve()
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print(base * 1024, peak * 1024, len(sol), sol.stable)
+"""
+
+
+def bench_memory(duration_s: float = 3600.0, log_every=(1, 10, 100)) -> dict:
+    """Peak resident memory (ru_maxrss) of a process running one 1 h run at 1 kHz, after a
+    15 s warm-up run (import, compiled code), for each ``log_every``; a 1 h log of every
+    sample exceeds the default log limit (MAX_LOG_BYTES) and is refused before it allocates."""
+    out = {}
+    for every in log_every:
+        res = subprocess.run([sys.executable, "-c", MEMORY_CHILD, str(duration_s), str(every)],
+                             capture_output=True, text=True)
+        if res.returncode != 0:
+            out[every] = {"refused": res.stderr.strip().splitlines()[-1][:160]}
+            continue
+        base, peak, rows, stable = res.stdout.split()
+        out[every] = {"base_MiB": int(base) / 2**20, "peak_MiB": int(peak) / 2**20, "rows": int(rows),
+                      "stable": stable == "True"}
+    return out
+
+
 # -- 5. sweep throughput ---------------------------------------------------------------------
 def sweep_spec(quick: bool) -> dict:
     amps = [0.03, 0.05, 0.07, 0.09] if quick else [0.03, 0.05, 0.07, 0.09, 0.11]
@@ -423,6 +472,33 @@ def report(res: dict, args) -> str:
         rd = sw["dask2"]["runs_per_s"] / sw["proc2"]["runs_per_s"]
         add(f"| Dask LocalCluster (2) / 2 processes | {rd:.2f} | >= 0.75 | {verdict(rd >= 0.75)} |")
     add("")
+    if "cold_compile" in res:
+        cc = res["cold_compile"]
+        add("## 6. Cold start: a new process with an empty cache (a fresh clone's first run)")
+        add("")
+        add("The same child as in 4, with a fresh `XDG_CACHE_HOME` and no `NUMBA_CACHE_DIR`: every kernel and the "
+            "closed loop compile. One sample (it is long, and the machine is shared: read it with the load above).")
+        add("")
+        add("| wall (s) | in-process part (s) | target <= 5 s |")
+        add("|---|---|---|")
+        add(f"| {cc['wall_s']:.1f} | {cc['in_process_s']:.1f} | {verdict(cc['wall_s'] <= 5.0)} |")
+        add("")
+    if "memory" in res:
+        add("## 7. Peak memory of a 1 h run (3.6 million samples at 1 kHz)")
+        add("")
+        add("A process that runs the 15 s run once (import and compiled code), then one 3600 s run of the same "
+            "sine; peak resident set (ru_maxrss). The log is the only thing that grows with the run: "
+            "(samples / log_every + 2) rows of the plant's logged columns.")
+        add("")
+        add("| log_every | log rows | RSS after warm-up (MiB) | peak RSS (MiB) | |")
+        add("|---|---|---|---|---|")
+        for every, m in res["memory"].items():
+            if "refused" in m:
+                add(f"| {every} | | | | refused before allocating: {m['refused']} |")
+            else:
+                add(f"| {every} | {m['rows']} | {m['base_MiB']:.0f} | {m['peak_MiB']:.0f} | "
+                    f"{verdict(m['peak_MiB'] < 1024)} < 1 GiB |")
+        add("")
     add("## Summary")
     add("")
     add("| target | measured | |")
@@ -443,6 +519,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats and a smaller sweep")
     ap.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster")
+    ap.add_argument("--no-cold-compile", action="store_true",
+                    help="skip 6, the first run with an empty cache (20-60 s of compiling)")
     ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md", help="where to write the markdown report")
     args = ap.parse_args(argv)
     raw_args = sys.argv[1:] if argv is None else list(argv)
@@ -464,6 +542,11 @@ def main(argv=None) -> int:
     print("5/5 sweep throughput ...", flush=True)
     res["sweep_repeats"] = 2 if args.quick else 3
     res["sweeps"] = bench_sweeps(args.quick, res["sweep_repeats"], dask=not args.no_dask)
+    if not args.no_cold_compile:
+        print("6/7 cold start with an empty cache (compiles everything) ...", flush=True)
+        res["cold_compile"] = bench_cold_compile()
+    print("7/7 peak memory of a 1 h run ...", flush=True)
+    res["memory"] = bench_memory()
     res["total_s"] = time.perf_counter() - t0
     text = report(res, raw_args)
     print()
