@@ -11,7 +11,8 @@ paper's 15 s sine with the side-slip PID, the polynomial sin and cos in the tyre
 vehicle model made a run 17.7 ms against libm's 14.5 ms (best of 30, alternating processes,
 benchmarks/mathfn_cost.py for the functions alone): in scalar code glibc's small-argument
 fast paths (no range reduction below ~0.86 rad, one polynomial) beat a branch-free
-evaluation of both polynomials, and the inlined bodies made the compile 1.5-2x longer.
+evaluation of both polynomials, and the inlined bodies made the first compile longer
+(71 s against 63 s with only sin and cos replaced, back to back on the shared machine).
 
 How (the classical Cody-Waite / Cephes construction, written here from its description):
 
