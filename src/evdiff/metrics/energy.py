@@ -152,6 +152,16 @@ def _cumulative(dw):
     return np.concatenate(([0.0], np.cumsum(dw)))
 
 
+def _coupling_kinetic(vp, vx, vy, r, phi, p, sh):
+    """The kinetic energy of the inertial coupling (docs/model.md E2c, T_c): the sprung mass
+    rolled off C, S r vx - S' p (vy + x_s r) with S = m_s h_s sin(phi), S' = m_s h_s cos(phi)
+    and x_s the sprung mass centre ahead of C (J)."""
+    l = vp["lf_m"] + vp["lr_m"]
+    lr_s = (vp["mass_kg"] * vp["lr_m"] - vp["unsprung_mass_front_kg"] * l) / vp["sprung_mass_kg"]
+    xs = lr_s - vp["lr_m"]
+    return sh * np.sin(phi) * r * vx - sh * np.cos(phi) * p * (vy + xs * r)
+
+
 def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
     """The energy ledger of a run.
 
@@ -184,7 +194,8 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
     vx, vy, r = sig("vx_mps"), sig("vy_mps"), sig("yaw_rate_radps")
     phi, p = sig("roll_rad"), sig("roll_rate_radps")
     w = {wh: sig(f"wheel_speed_{wh}_radps") for wh in WHEELS}
-    h = vp["cg_height_m"]
+    coupled = vp["roll_coupling_inertial"] != 0.0
+    sh = vp["sprung_mass_kg"] * vp["sprung_height_above_roll_axis_m"]  # m_s h_s
     inertia = {wh: vp["spin_inertia_front_kgm2"] if wh in _FRONT else vp["spin_inertia_rear_kgm2"] for wh in WHEELS}
 
     dw: dict[str, np.ndarray] = {}  # work over each interval, by term
@@ -212,7 +223,7 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
 
     # --- per wheel: tyre slip power F . v_slip, rolling resistance, friction brake (E8, E19)
     slip = contact_slip_velocity(signals, vp)
-    lever_fyb = np.zeros_like(t)
+    sum_fyb = np.zeros_like(t)
     for wh in WHEELS:
         fx, fy, fz, delta = sig(f"fx_{wh}_N"), sig(f"fy_{wh}_N"), sig(f"fz_{wh}_N"), sig(f"steer_{wh}_rad")
         p_long, p_lat = fx * slip[wh][0], fy * slip[wh][1]
@@ -232,15 +243,14 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
             held = np.concatenate(([0.0], demand[:-1]))  # the demand held over the period ending here
             b_minus = -np.abs(w[wh]) * held * b_max
         dw[f"brake_{wh}_work_J"] = _interval(b_plus, b_minus, dt)
-        # the lateral force in body axes and its lever about the roll axis (E3b, E3c)
-        lever = h - (vp["roll_centre_height_front_m"] if wh in _FRONT else vp["roll_centre_height_rear_m"])
-        lever_fyb = lever_fyb + lever * (fx * np.sin(delta) + fy * np.cos(delta))
+        sum_fyb = sum_fyb + fx * np.sin(delta) + fy * np.cos(delta)  # the lateral force in body axes (E3b)
 
-    # --- roll: damper (E4), and the lateral forces' roll work that the uncoupled model takes from nowhere
+    # --- roll: damper (E4), and the lateral forces' roll work that the uncoupled model takes from
+    # nowhere: p (m_s h_s / m) sum Fyb (E3c); 0 with the inertial coupling (E2c), which pays for it
     c_roll = vp["roll_damping_front_Nms_per_rad"] + vp["roll_damping_rear_Nms_per_rad"]
     p_damp = -c_roll * p * p
     dw["roll_damping_work_J"] = _interval(p_damp, p_damp, dt)
-    p_src = p * lever_fyb
+    p_src = np.zeros_like(t) if coupled else p * (sh / vp["mass_kg"]) * sum_fyb
     dw["roll_coupling_source_J"] = _interval(p_src, p_src, dt)
 
     # --- stored energy at every row (state only: exact at the samples)
@@ -249,7 +259,9 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
     stored = {
         "kinetic_translation_change_J": 0.5 * vp["mass_kg"] * (vx * vx + vy * vy),
         "kinetic_yaw_change_J": 0.5 * vp["yaw_inertia_kgm2"] * r * r,
-        "kinetic_roll_change_J": 0.5 * vp["roll_inertia_kgm2"] * p * p,
+        "kinetic_roll_change_J": (0.5 * (vp["roll_inertia_kgm2"] + sh * vp["sprung_height_above_roll_axis_m"]) * p * p
+                                  + _coupling_kinetic(vp, vx, vy, r, phi, p, sh)) if coupled
+                                 else 0.5 * vp["roll_inertia_kgm2"] * p * p,
         "kinetic_wheel_spin_change_J": sum(0.5 * inertia[wh] * w[wh] ** 2 for wh in WHEELS),
         "potential_roll_spring_change_J": 0.5 * k_roll * phi * phi,
         "potential_gravity_change_J": m_s_g_hs * (np.cos(phi) - 1.0),  # the sprung CG sinks as it rolls out

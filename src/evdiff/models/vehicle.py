@@ -34,7 +34,7 @@ from evdiff.models.layout import (
     M_TQ, M_W1, MOT_FRONT, MOTORS, N_MOTORS, N_STATE, S_AX, S_AY, S_LOCK, S_P, S_PHI, S_PSI, S_R, S_TB, S_TM, S_VX,
     S_VY, S_W1, S_X, S_Y, STABLE, U_BRAKE, U_C1, U_C2, U_D1, U_D2, U_DELTA, U_S1, U_S2, U_TCMD, V_ACK, V_ARR,
     V_AXDRIVE, V_BMAXF, V_BMAXR, V_BTAU, V_CDF, V_CDR, V_CF, V_CGF, V_CGR, V_CR, V_DF, V_DLOCK, V_DPRE,
-    V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF, V_HUR, V_IX, V_IZ, V_JF, V_JR, V_KF, V_KR, V_LF, V_LR, V_M,
+    V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_ROLLC, V_HUF, V_HUR, V_IX, V_IZ, V_JF, V_JR, V_KF, V_KR, V_LF, V_LR, V_M,
     V_MPMAX, V_MPRES, V_MREGEN, V_MS, V_MTAU, V_MTCAP, V_MUF, V_MUR, V_PRES, V_RW, V_SIDE_L, V_SIDE_R, V_TAUA,
     STATE, VEHICLE, LOG, L_MEAS,
 )
@@ -76,6 +76,7 @@ def pack_vehicle(vehicle, tyre) -> np.ndarray:
         "camber_per_roll_rear_rad_per_rad": s.camber_per_roll_rear_rad_per_rad,
         "gravity_roll_moment": 1.0 if s.gravity_roll_moment else 0.0,
         "sprung_height_above_roll_axis_m": sprung_height_above_roll_axis(vehicle),
+        "roll_coupling_inertial": 1.0 if c.roll_coupling == "inertial" else 0.0,
         "wheel_radius_m": w.radius_m,
         "spin_inertia_front_kgm2": w.spin_inertia_front_kgm2, "spin_inertia_rear_kgm2": w.spin_inertia_rear_kgm2,
         "rolling_resistance_arm_m": w.rolling_resistance_arm_m,
@@ -341,9 +342,6 @@ def _make_outputs(road_varies: bool):
             sum_fy += fyb
             mz += xi * fyb - yi * fxb  # E3d
 
-        # E3c: the sprung mass's inertial force m_s ay acts at h_s above the roll axis; the
-        # forces at the roll centres have no moment about it (ay = sum Fy / m, this instant's)
-        mx += ms * vp[V_HS] * sum_fy / m
         # roll spring, damper (E4) and the sprung weight's moment when it moves sideways
         mx += -(vp[V_KF] + vp[V_KR]) * phi - (vp[V_CF] + vp[V_CR]) * p
         mx += demand - carried  # E10f: the springs' moment the wheels could not carry (0 unless both axles lift)
@@ -351,10 +349,44 @@ def _make_outputs(road_varies: bool):
 
         aux[A_AX] = sum_fx / m
         aux[A_AY] = sum_fy / m
-        aux[A_RDOT] = mz / vp[V_IZ]
-        aux[A_PDOT] = mx / vp[V_IX]
+        if vp[V_ROLLC] == 0.0:
+            # E3c: the sprung mass's inertial force m_s ay acts at h_s above the roll axis; the
+            # forces at the roll centres have no moment about it (ay = sum Fy / m, this instant's)
+            mx += ms * vp[V_HS] * sum_fy / m
+            aux[A_RDOT] = mz / vp[V_IZ]
+            aux[A_PDOT] = mx / vp[V_IX]
+        else:
+            aux[A_RDOT], aux[A_PDOT] = coupled_accelerations(x, vp, sum_fx, sum_fy, mz, mx, lr_s - lr)
 
     return outputs
+
+
+@njit(inline="always")
+def coupled_accelerations(x, vp, sum_fx, sum_fy, mz, mx, xs):
+    """Yaw and roll acceleration (dr/dt, dp/dt) of the inertially coupled model (docs/model.md
+    E2c): the mass matrix of (dvx/dt, dvy/dt, dr/dt, dp/dt) solved in closed form. ``mx`` is
+    the roll moment of the springs, dampers and gravity; ``xs`` the sprung mass centre's
+    distance ahead of C (m). S = m_s h_s sin(phi), S' = m_s h_s cos(phi); the roll inertia
+    about the roll axis is Ix + m_s h_s^2 (Ix about the sprung mass centre, parallel axes)."""
+    m, iz = vp[V_M], vp[V_IZ]
+    vx, vy, r, phi, p = x[S_VX], x[S_VY], x[S_R], x[S_PHI], x[S_P]
+    sh = vp[V_MS] * vp[V_HS]
+    ix = vp[V_IX] + sh * vp[V_HS]
+    s0 = sh * math.sin(phi)
+    s1 = sh * math.cos(phi)
+    # E2c, right-hand sides of the four rows (the velocity terms moved across)
+    bx = sum_fx + m * r * vy - 2.0 * r * s1 * p          # m dvx/dt + S dr/dt = bx
+    by = sum_fy - m * r * vx - s0 * (p * p + r * r)      # m dvy/dt - S' dp/dt = by
+    br = mz + s0 * r * vy - xs * s0 * p * p              # S dvx/dt + Iz dr/dt - xs S' dp/dt = br
+    bp = mx + s1 * r * vx                                # -S' dvy/dt - xs S' dr/dt + Ix dp/dt = bp
+    # eliminate dvx/dt and dvy/dt (rows 1, 2), then the 2 x 2 in (dr/dt, dp/dt)
+    br2 = br - s0 * bx / m
+    bp2 = bp + s1 * by / m
+    a11 = iz - s0 * s0 / m
+    a12 = -xs * s1
+    a22 = ix - s1 * s1 / m
+    det = a11 * a22 - a12 * a12
+    return (a22 * br2 - a12 * bp2) / det, (a11 * bp2 - a12 * br2) / det
 
 
 @njit(inline="always")
@@ -497,6 +529,14 @@ def _body(x, vp, aux, dx):
     ax, ay = aux[A_AX], aux[A_AY]
     dx[S_VX] = ax + r * vy
     dx[S_VY] = ay - r * vx
+    if vp[V_ROLLC] != 0.0:
+        # E2c, rows 1 and 2: C is not the mass centre while the sprung mass rolls off it
+        sh = vp[V_MS] * vp[V_HS]
+        s0 = sh * math.sin(x[S_PHI])
+        s1 = sh * math.cos(x[S_PHI])
+        p = x[S_P]
+        dx[S_VX] -= (2.0 * r * s1 * p + s0 * aux[A_RDOT]) / vp[V_M]
+        dx[S_VY] += (s1 * aux[A_PDOT] - s0 * (p * p + r * r)) / vp[V_M]
     dx[S_R] = aux[A_RDOT]
     dx[S_PHI] = x[S_P]
     dx[S_P] = aux[A_PDOT]
@@ -582,6 +622,14 @@ def spin_mode_rate(x, vp, tp, aux):
         rate = kx * rw * rw / (j_spin * vx)
         if rate > lam:
             lam = rate
+    if vp[V_ROLLC] != 0.0:
+        # the coupled roll mode's fast, real root is below c / (Ix + m_s h_s^2 - (m_s h_s)^2 / m)
+        # (E2c; 315 1/s for fsae-ev, below the wheels'): weighted 0.6, so that it may reach 1.67 h
+        # (Heun) or 2.5 h (RK4), within their limits 2 and 2.78, damped and without a sign flip
+        sh = vp[V_MS] * vp[V_HS]
+        roll = 0.6 * (vp[V_CF] + vp[V_CR]) / (vp[V_IX] + sh * vp[V_HS] * (1.0 - vp[V_MS] / vp[V_M]))
+        if roll > lam:
+            lam = roll
     return lam
 
 

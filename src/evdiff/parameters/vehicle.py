@@ -78,6 +78,14 @@ class Chassis(_Section):
     unsprung_mass_rear_kg: float = Field(ge=0, json_schema_extra=_plausible(0.0, 2000.0), description="rear axle unsprung mass m_ur (both wheels)")
     unsprung_cg_height_front_m: float = Field(ge=0, json_schema_extra=_plausible(0.0, 1.5), description="height h_f of the front unsprung mass")
     unsprung_cg_height_rear_m: float = Field(ge=0, json_schema_extra=_plausible(0.0, 1.5), description="height h_r of the rear unsprung mass")
+    roll_coupling: Literal["inertial", "none"] = Field(
+        default="inertial",
+        description="how roll enters the planar motion (docs/model.md section 3.8): 'inertial', the rolling sprung "
+                    "mass's inertia couples roll to the lateral and yaw equations (E2c: the energy balances); 'none', "
+                    "the paper's uncoupled equations (E2), in which the lateral forces' roll work comes from nowhere. "
+                    "With 'inertial', roll_inertia_kgm2 is about the sprung mass centre and the roll axis adds m_s h_s^2. "
+                    "Default 'inertial': a car described without the paper in mind gets the physics that conserves "
+                    "energy; the paper's presets say 'none' to reproduce it")
 
     @model_validator(mode="after")
     def _geometry(self, info: ValidationInfo):
