@@ -19,6 +19,7 @@ from evdiff.simulation import Simulation, StabilityLimits
 WHEELS = ("fl", "fr", "rr", "rl")
 # a 1 Hz sine at 20 m/s: the roll mode worked hard (the uncoupled roll model's weak spot)
 SINE_1HZ = sine(0.04, frequency_Hz=1.0, speed_mps=20.0, onset_s=0.5, duration_s=3.5, name="sine 1 Hz at 20 m/s")
+COUPLED = {"chassis.roll_coupling": "inertial"}  # docs/model.md E2c
 NO_CAMBER = {"suspension.camber_per_roll_front_rad_per_rad": 0.0, "suspension.camber_per_roll_rear_rad_per_rad": 0.0}
 
 
@@ -41,6 +42,20 @@ def test_the_ledger_closes_on_the_papers_runs(run, controller, scenario):
 
 
 @pytest.mark.parametrize("controller", ["equal-torque", "side-slip-pid"])
+@pytest.mark.parametrize("scenario", ["step-0.1", "sine-0.1", "step-0.12", "sine-0.13"])
+def test_the_ledger_closes_on_the_papers_runs_with_the_inertial_coupling(controller, scenario):
+    """With the rolling sprung mass coupled to the lateral and yaw equations (E2c) the roll
+    work is paid by the translation: no source term, and the same bound as the uncoupled
+    model's, the coupling's kinetic cross term in the roll energy (found <= 3.4e-4). A cross
+    term on the wrong side or a missing mass-matrix term would leave the roll work (tens of J)
+    and the coupling's kinetic energy open."""
+    car = load_vehicle("fsae-ev", **COUPLED)
+    e = Simulation(car, controller, scenario).solve().energy()
+    assert e["roll_coupling_source_J"] == 0.0
+    _closes(e, e["motor_abs_work_J"])
+
+
+@pytest.mark.parametrize("controller", ["equal-torque", "side-slip-pid"])
 def test_the_ledger_closes_on_a_1hz_sine_and_roll_takes_its_energy_from_nowhere(controller):
     """The model's roll equation is uncoupled from the planar motion, so the ledger splits
     into two that close on their own: the planar one (motors, brakes, tyres, rolling
@@ -59,6 +74,25 @@ def test_the_ledger_closes_on_a_1hz_sine_and_roll_takes_its_energy_from_nowhere(
     planar = (e["motor_work_J"] + e["brake_work_J"] + e["tyre_slip_work_J"] + e["rolling_resistance_work_J"]
               - e["kinetic_translation_change_J"] - e["kinetic_yaw_change_J"] - e["kinetic_wheel_spin_change_J"])
     assert abs(planar) <= 1e-3 * e["motor_abs_work_J"]
+
+
+@pytest.mark.parametrize("controller", ["equal-torque", "side-slip-pid"])
+def test_with_the_inertial_coupling_the_translation_pays_for_the_roll(controller):
+    """With the inertial coupling (E2c) nothing comes from nowhere: the source term is 0, the
+    whole ledger closes to 1e-3 of the motors' absolute work (found 2.3e-4 and 6e-5), and the
+    planar part alone no longer closes: it misses by what the roll mode took (the damper's
+    work and the roll energies, 27-34 J here), to 5 % of it (found 4 %: the roll balance's
+    own quadrature). The coupling moves the energy; it does not make it."""
+    sol = Simulation(load_vehicle("fsae-ev", **COUPLED), controller, SINE_1HZ).solve()
+    e = sol.energy()
+    assert e["roll_coupling_source_J"] == 0.0
+    _closes(e, e["motor_abs_work_J"])
+    roll_took = (e["kinetic_roll_change_J"] + e["potential_roll_spring_change_J"] + e["potential_gravity_change_J"]
+                 - e["roll_damping_work_J"])
+    assert roll_took > 10.0
+    planar = (e["motor_work_J"] + e["brake_work_J"] + e["tyre_slip_work_J"] + e["rolling_resistance_work_J"]
+              - e["kinetic_translation_change_J"] - e["kinetic_yaw_change_J"] - e["kinetic_wheel_spin_change_J"])
+    assert planar == pytest.approx(roll_took, rel=0.05)
 
 
 def test_the_residual_halves_with_the_sample_time():

@@ -12,6 +12,7 @@ rolling resistance (and using one steer angle for both fronts) closes the gap to
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from evdiff.models.linear import LinearModel
@@ -77,3 +78,34 @@ def test_yaw_rate_gain_with_rolling_resistance_under_load_transfer(fsae, speed_m
     lin = LinearModel.from_vehicle(fsae, speed_mps)
     f = simulate(fsae, "equal-torque", step(DELTA, speed_mps=speed_mps, duration_s=8.0)).final()
     assert f["yaw_rate"] / DELTA == pytest.approx(lin.yaw_rate_per_delta, rel=rel)
+
+
+def test_linear_and_nonlinear_agree_with_the_inertial_coupling(fsae):
+    """With the rolling sprung mass coupled to the lateral and yaw equations (docs/model.md
+    E2c) the linear model's mass matrix (docs/linear-model.md section 5) follows the
+    nonlinear one: right after a 0.005 rad step the roll acceleration agrees to 1 % (found
+    0.14 %; the uncoupled linear model is 14 % off, the roll then being driven by the tyre
+    forces alone), and the side slip over the next 0.3 s to 3 % of its peak (found 1.8 %,
+    uncoupled 7 %). The steady state is the same with and without the coupling."""
+    from scipy.signal import cont2discrete
+
+    v = fsae.replace(**{"wheels.rolling_resistance_arm_m": 0.0, "steering.mode": "single",
+                        "chassis.roll_coupling": "inertial"})
+    sol = simulate(v, "equal-torque", step(DELTA, speed_mps=15.0, duration_s=1.4))
+    k0 = int(sol["steer_rad"].argmax())  # the first sample of the step
+    n = 300
+    beta = (sol["vy_mps"] / sol["vx_mps"])[k0:k0 + n + 1]
+    errors = {}
+    for coupled in (True, False):
+        lin = LinearModel.from_vehicle(v, 15.0, inertial_coupling=coupled)
+        a, b, c, d = lin.state_space()
+        assert -(np.linalg.solve(a, b[:, 0]))[0] == pytest.approx(lin.beta_per_delta, rel=1e-9)
+        ad, bd, *_ = cont2discrete((a, b, c, d), sol.meta["sample_time_s"], method="zoh")
+        x, path = np.zeros(4), [0.0]
+        for _ in range(n):
+            x = ad @ x + bd[:, 0] * DELTA
+            path.append(x[0])
+        errors[coupled] = (b[3, 0] * DELTA / sol["roll_acceleration_radps2"][k0] - 1.0,
+                           np.max(np.abs(np.array(path) - beta)) / np.max(np.abs(beta)))
+    assert abs(errors[True][0]) < 0.01 and abs(errors[False][0]) > 0.1
+    assert errors[True][1] < 0.03 < errors[False][1]

@@ -96,7 +96,12 @@ class LinearModel:
     rolling_resistance_arm_m
         a of the rolling resistance torque a N: under lateral load transfer the outer
         wheels roll with more resistance, a yaw moment -(a/R) sum_axles dN d (E15a).
-    The last six default to values that leave them out (from_parameters).
+    coupling_sprung_moment_kgm, coupling_sprung_height_m, coupling_sprung_ahead_m
+        The inertial roll coupling (docs/model.md E2c, docs/linear-model.md section 5):
+        m_s h_s (0: uncoupled, the paper's equations), h_s, and x_s, the sprung mass
+        centre's distance ahead of C. With it, ``roll_inertia_kgm2`` is about the sprung
+        mass centre and the roll axis adds m_s h_s^2.
+    The last nine default to values that leave them out (from_parameters).
     """
 
     mass_kg: float
@@ -125,6 +130,9 @@ class LinearModel:
     spin_inertia_front_kgm2: float = 0.0
     spin_inertia_rear_kgm2: float = 0.0
     rolling_resistance_arm_m: float = 0.0
+    coupling_sprung_moment_kgm: float = 0.0
+    coupling_sprung_height_m: float = 0.0
+    coupling_sprung_ahead_m: float = 0.0
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -169,6 +177,9 @@ class LinearModel:
         spin_inertia_front_kgm2: float = 0.0,
         spin_inertia_rear_kgm2: float = 0.0,
         rolling_resistance_arm_m: float = 0.0,
+        coupling_sprung_moment_kgm: float = 0.0,
+        coupling_sprung_height_m: float = 0.0,
+        coupling_sprung_ahead_m: float = 0.0,
     ) -> "LinearModel":
         """A model from plain numbers (SI, per-tyre tyre values; see the class docstring).
         Camber thrust, roll steer and the gravity term default to 0 (docs/linear-model.md section 6, case A)."""
@@ -191,6 +202,9 @@ class LinearModel:
             spin_inertia_front_kgm2=float(spin_inertia_front_kgm2),
             spin_inertia_rear_kgm2=float(spin_inertia_rear_kgm2),
             rolling_resistance_arm_m=float(rolling_resistance_arm_m),
+            coupling_sprung_moment_kgm=float(coupling_sprung_moment_kgm),
+            coupling_sprung_height_m=float(coupling_sprung_height_m),
+            coupling_sprung_ahead_m=float(coupling_sprung_ahead_m),
         )
 
     @classmethod
@@ -206,6 +220,7 @@ class LinearModel:
         gravity_roll: bool | None = None,
         roll_coupling: bool = True,
         rolling_resistance_yaw: bool = True,
+        inertial_coupling: bool | None = None,
         tyre=None,
     ) -> "LinearModel":
         """The linear model of ``vehicle`` at ``speed_mps``, linearised about straight
@@ -240,6 +255,11 @@ class LinearModel:
             Include the yaw moment of rolling resistance under lateral load transfer (E15a,
             docs/linear-model.md section 3). It is a path by which roll acts on yaw, so
             ``roll_coupling`` False turns it off too; False gives the paper's force system.
+        inertial_coupling
+            The inertial coupling of the rolling sprung mass to the lateral and yaw equations
+            (docs/model.md E2c); None follows ``vehicle.chassis.roll_coupling``. It changes the
+            dynamics (A, B) only, not the steady state; ``roll_coupling`` False turns it off
+            too (the single-track model).
         tyre
             A tyre model with the :class:`~evdiff.tyre.MagicFormula` API
             (``cornering_stiffness(fz, gamma=0.0)``, ``camber_stiffness(fz)``) to use
@@ -286,6 +306,9 @@ class LinearModel:
         grav_k = c.sprung_mass_kg * G * sprung_height_above_roll_axis(vehicle) if grav else 0.0
         h_f, h_r = roll_lever_arms(vehicle)
         k_f, k_r = axle_transfer_per_ay(vehicle)
+        inertial = (c.roll_coupling == "inertial" if inertial_coupling is None else inertial_coupling) and roll_coupling
+        h_s = sprung_height_above_roll_axis(vehicle)
+        lr_s = (c.mass_kg * c.lr_m - c.unsprung_mass_front_kg * c.wheelbase_m) / c.sprung_mass_kg
         return cls.from_parameters(
             mass_kg=c.mass_kg, yaw_inertia_kgm2=c.yaw_inertia_kgm2, roll_inertia_kgm2=c.roll_inertia_kgm2,
             lf_m=c.lf_m, lr_m=c.lr_m, track_front_m=c.track_front_m, track_rear_m=c.track_rear_m,
@@ -303,6 +326,9 @@ class LinearModel:
             spin_inertia_rear_kgm2=vehicle.wheels.spin_inertia_rear_kgm2,
             rolling_resistance_arm_m=(vehicle.wheels.rolling_resistance_arm_m
                                       if rolling_resistance_yaw and roll_coupling else 0.0),
+            coupling_sprung_moment_kgm=c.sprung_mass_kg * h_s if inertial else 0.0,
+            coupling_sprung_height_m=h_s if inertial else 0.0,
+            coupling_sprung_ahead_m=lr_s - c.lr_m if inertial else 0.0,
         )
 
     def with_speed(self, speed_mps: float) -> "LinearModel":
@@ -490,18 +516,44 @@ class LinearModel:
         m, vx = self.mass_kg, self.speed_mps
         mv = m * vx
         iz, ix = self.yaw_inertia_kgm2, self.roll_inertia_kgm2
-        a = np.array([
-            [k["C_beta"] / mv, (k["C_r"] - mv) / mv, k["C_phi"] / mv, k["C_p"] / mv],
-            [k["D_beta"] / iz, k["D_r"] / iz, k["D_phi"] / iz, k["D_p"] / iz],
-            [0.0, 0.0, 0.0, 1.0],
-            [k["E_beta"] / ix, k["E_r"] / ix, k["E_phi"] / ix, k["E_p"] / ix],
-        ])
-        b = np.array([
-            [k["C_delta"] / mv, 0.0],
-            [k["D_delta"] / iz, 0.5 * self.track_rear_m / iz],
-            [0.0, 0.0],
-            [k["E_delta"] / ix, 0.0],
-        ])
+        sh = self.coupling_sprung_moment_kgm
+        if sh == 0.0:  # uncoupled (the paper's E14, E15)
+            a = np.array([
+                [k["C_beta"] / mv, (k["C_r"] - mv) / mv, k["C_phi"] / mv, k["C_p"] / mv],
+                [k["D_beta"] / iz, k["D_r"] / iz, k["D_phi"] / iz, k["D_p"] / iz],
+                [0.0, 0.0, 0.0, 1.0],
+                [k["E_beta"] / ix, k["E_r"] / ix, k["E_phi"] / ix, k["E_p"] / ix],
+            ])
+            b = np.array([
+                [k["C_delta"] / mv, 0.0],
+                [k["D_delta"] / iz, 0.5 * self.track_rear_m / iz],
+                [0.0, 0.0],
+                [k["E_delta"] / ix, 0.0],
+            ])
+        else:  # E2c linearised about straight running: M dx/dt = F x + G u
+            xs = self.coupling_sprung_ahead_m
+            mass = np.array([
+                [mv, 0.0, 0.0, -sh],
+                [0.0, iz, 0.0, -xs * sh],
+                [0.0, 0.0, 1.0, 0.0],
+                [-sh * vx, -xs * sh, 0.0, ix + sh * self.coupling_sprung_height_m],
+            ])
+            # the roll row: no tyre force has a lever about the roll axis; the sprung mass's
+            # inertia (m_s h_s (dvy/dt + r vx), moved across) does it
+            k_eff = self.roll_stiffness_Nm_per_rad - self.gravity_roll_stiffness_Nm_per_rad
+            f = np.array([
+                [k["C_beta"], k["C_r"] - mv, k["C_phi"], k["C_p"]],
+                [k["D_beta"], k["D_r"], k["D_phi"], k["D_p"]],
+                [0.0, 0.0, 0.0, 1.0],
+                [0.0, sh * vx, -k_eff, -self.roll_damping_Nms_per_rad],
+            ])
+            g = np.array([
+                [k["C_delta"], 0.0],
+                [k["D_delta"], 0.5 * self.track_rear_m],
+                [0.0, 0.0],
+                [0.0, 0.0],
+            ])
+            a, b = np.linalg.solve(mass, f), np.linalg.solve(mass, g)
         c = np.zeros((4, 4))
         c[:3, :3] = np.eye(3)
         c[3] = [k["C_beta"] / m, k["C_r"] / m, k["C_phi"] / m, k["C_p"] / m]
