@@ -46,7 +46,7 @@ def test_the_ledger_closes_on_the_papers_runs(run, controller, scenario):
 def test_the_ledger_closes_on_the_papers_runs_with_the_inertial_coupling(controller, scenario):
     """With the rolling sprung mass coupled to the lateral and yaw equations (E2c) the roll
     work is paid by the translation: no source term, and the same bound as the uncoupled
-    model's, the coupling's kinetic cross term in the roll energy (found <= 3.4e-4). A cross
+    model's, the coupling's kinetic cross term in the roll energy (found <= 1.8e-4, as uncoupled). A cross
     term on the wrong side or a missing mass-matrix term would leave the roll work (tens of J)
     and the coupling's kinetic energy open."""
     car = load_vehicle("fsae-ev", **COUPLED)

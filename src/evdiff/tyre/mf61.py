@@ -1,5 +1,11 @@
 """Magic Formula 6.1/6.2 steady-state tyre forces: scalar numba kernels.
 
+Steady state only: the forces follow the slips of the call without lag. The vehicle model
+calls these kernels with the kinematic slips of each instant (docs/model.md section 3.3), so
+its lateral force has none of the sigma / |vx| lag of a relaxation length (about 24 ms at
+15 m/s for a 0.36 m one); the relaxation coefficients (PTX*, PTY*) of a .tir are not used,
+and the shipped FSAE file has none (docs/tyre.md section 7).
+
 Everything here is plain scalar code over :mod:`math`, compiled by :func:`evdiff._jit.njit`
 (and run as ordinary Python under ``NUMBA_DISABLE_JIT=1``, with the same results). The
 coefficients come in one packed float64 array ``p`` (:func:`evdiff.tyre.coefficients.pack`);
