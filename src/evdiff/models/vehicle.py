@@ -342,6 +342,11 @@ def _make_outputs(road_varies: bool):
             sum_fy += fyb
             mz += xi * fyb - yi * fxb  # E3d
 
+        if vp[V_ROLLC] == 0.0:
+            # E3c: the sprung mass's inertial force m_s ay acts at h_s above the roll axis; the
+            # forces at the roll centres have no moment about it (ay = sum Fy / m, this instant's).
+            # With the inertial coupling the sprung mass's own acceleration does it (E2c, below)
+            mx += ms * vp[V_HS] * sum_fy / m
         # roll spring, damper (E4) and the sprung weight's moment when it moves sideways
         mx += -(vp[V_KF] + vp[V_KR]) * phi - (vp[V_CF] + vp[V_CR]) * p
         mx += demand - carried  # E10f: the springs' moment the wheels could not carry (0 unless both axles lift)
@@ -350,9 +355,6 @@ def _make_outputs(road_varies: bool):
         aux[A_AX] = sum_fx / m
         aux[A_AY] = sum_fy / m
         if vp[V_ROLLC] == 0.0:
-            # E3c: the sprung mass's inertial force m_s ay acts at h_s above the roll axis; the
-            # forces at the roll centres have no moment about it (ay = sum Fy / m, this instant's)
-            mx += ms * vp[V_HS] * sum_fy / m
             aux[A_RDOT] = mz / vp[V_IZ]
             aux[A_PDOT] = mx / vp[V_IX]
         else:
