@@ -6,12 +6,15 @@ The mechanical energy the model carries (docs/model.md E2, E3c, E4, E19) is
     E = 1/2 m (vx^2 + vy^2) + 1/2 Iz r^2 + 1/2 Ix p^2 + sum_i 1/2 J_i w_i^2
         + 1/2 (k_f + k_r) phi^2 + m_s g h_s (cos(phi) - 1)          (the last if the gravity roll moment is on)
 
-and along the model's equations its rate is the sum of the powers of this module: the
-motors, the friction brakes, the tyres' slip (F . v_slip at each contact patch), the
-rolling resistance, the roll damper, a limited-slip clutch, and the roll work of the
-lateral tyre forces, p sum_i (h - e_i) Fyb_i, which the uncoupled roll model (E2 has no
-inertial coupling of roll to the planar motion) puts into roll without taking it from the
-translation: ``roll_coupling_source_J``. ``residual_J`` is what the ledger leaves over.
+(with the inertial roll coupling, docs/model.md E2c, the roll term is that of the rolling
+sprung mass, 1/2 (Ix + m_s h_s^2) p^2 + S r vx - S' p (vy + x_s r)), and along the model's
+equations its rate is the sum of the powers of this module: the motors, the friction
+brakes, the tyres' slip (F . v_slip at each contact patch), the rolling resistance, the
+roll damper, a limited-slip clutch, and, in the uncoupled form (E2 has no inertial coupling
+of roll to the planar motion), the roll work of the lateral tyre forces,
+p (m_s h_s / m) sum_i Fyb_i, which it puts into roll without taking it from the
+translation: ``roll_coupling_source_J`` (0 with the coupling). ``residual_J`` is what the
+ledger leaves over.
 
 Every term is a work done *on* the car's mechanical energy over the run (J): > 0 puts
 energy in (a driving motor), < 0 takes it out (a brake, a slipping tyre, the damper).
