@@ -130,9 +130,11 @@ def test_tyre_slip_power_is_never_positive_without_camber_thrust():
 
 
 def test_the_friction_brakes_remove_the_kinetic_energy():
-    """Braking to rest from 15 m/s: the brakes take 95 % of the kinetic energy the car
-    loses (the rest goes to tyre slip and rolling resistance); each brake only takes
-    energy, never gives it; the ledger closes to 1e-4 of the energy lost."""
+    """Braking to rest from 15 m/s: the brakes take most of the kinetic energy the car
+    loses (~90 %); the rest goes to tyre slip, most of it on the rear wheels, which lock
+    under the forward load transfer and slide (a locked wheel's brake does no work: its
+    share is the tyre's), and to rolling resistance; each brake only takes energy, never
+    gives it; the ledger closes to 1e-4 of the energy lost."""
     stop = Scenario(kind="step", amplitude_rad=0.0, onset_s=0.5, speed_mps=15.0, duration_s=6.0,
                     speed_profile={"times_s": [0.0, 0.5, 0.51], "speed_mps": [15.0, 15.0, 0.0]},
                     brake_profile={"times_s": [0.0, 0.5, 0.51], "demand": [0.0, 0.0, 0.6]})
@@ -142,7 +144,10 @@ def test_the_friction_brakes_remove_the_kinetic_energy():
     lost = -e["energy_change_J"]
     assert lost > 0.9 * 0.5 * 318.0 * 14.0**2  # from 15 m/s to below 1 m/s
     assert abs(e["residual_J"]) <= 1e-4 * lost
-    assert 0.9 * lost < -e["brake_work_J"] < lost
+    assert 0.8 * lost < -e["brake_work_J"] < lost
+    assert -e["brake_work_J"] - e["tyre_slip_work_J"] - e["rolling_resistance_work_J"] > 0.98 * lost
+    for w in ("rr", "rl"):  # the sliding rear wheels' tyres take more than the rolling fronts'
+        assert e[f"tyre_slip_longitudinal_{w}_J"] < 2.0 * e["tyre_slip_longitudinal_fl_J"]
     assert e["motor_work_J"] < 0.01 * lost  # the motors do not brake here
     cum = sol.energy(cumulative=True)
     for w in WHEELS:
