@@ -74,7 +74,8 @@ class _Evaluator:
             self.progress(hits)
         keys = list(todo)
         n = max(1, self.chunk)
-        tasks = {i: (self.payload, [self.params(todo[k]) for k in keys[i:i + n]], self.penalty)
+        tasks = {i: (self.payload, [self.params(todo[k]) for k in keys[i:i + n]], self.penalty,
+                     self.cal.orders, self.cal.graded)
                  for i in range(0, len(keys), n)}
         for i, res in self.executor.run_tasks(evaluate_many, tasks):
             if isinstance(res, Exception):

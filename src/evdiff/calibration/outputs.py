@@ -141,11 +141,15 @@ def write_outputs(cal, result, records: list[dict]) -> list[Path]:
             entry["series"] = t.target.series
             entry["rms_error"] = _series_rms(t, part)
         if t.metrics:
-            entry["metrics"] = {k: {"target": v if isinstance(v, bool) else {"value": v[0], "tolerance": v[1]},
+            entry["metrics"] = {k: {"target": v if isinstance(v, bool) else
+                                    {"value": v[0], "factor": v[1]} if len(v) == 3 else {"value": v[0], "tolerance": v[1]},
                                     "fitted": part["metrics"].get(k)} for k, v in t.metrics.items()}
         targets.append(entry)
+    orders = [{"metric": o["metric"], "targets": [cal.targets[i].name for i in o["targets"]], "ratio": o["ratio"],
+               "fitted": [result.best["targets"][i]["metrics"].get(o["metric"]) for i in o["targets"]], "cost": c}
+              for o, c in zip(cal.orders, result.best.get("order_costs", []))]
     summary = {"parameters": result.parameters, "cost": result.cost, "evaluations": result.evaluations,
-               "simulated_now": result.simulated, "targets": targets,
+               "simulated_now": result.simulated, "targets": targets, **({"orders": orders} if orders else {}),
                "bounds": dict(zip(cal.names, map(list, cal.bounds))),
                "identifiability": result.identifiability, "optimizer": cal.spec.optimizer.model_dump(),
                "message": result.message}
@@ -160,6 +164,7 @@ def write_outputs(cal, result, records: list[dict]) -> list[Path]:
         best = min(best, r["cost"])
         row = {"evaluation": i, **dict(zip(cal.names, r["x"])), "cost": r["cost"], "best_cost": best}
         row.update({f"cost_target_{j}": c for j, c in enumerate(r["target_costs"])})
+        row.update({f"cost_order_{j}": c for j, c in enumerate(r.get("order_costs", []))})
         rows.append(row)
     path = out / "trace.csv"
     pd.DataFrame(rows).to_csv(path, index=False)

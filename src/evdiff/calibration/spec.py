@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from evdiff._yamlfile import line_of, problem, read_yaml
 from evdiff.errors import EvdiffInputError, SweepSpecError
@@ -49,8 +49,36 @@ class RunSpec(_Model):
 
 
 class MetricTarget(_Model):
+    """A metric's target value and either a ``tolerance`` (residual (m - value) / tolerance)
+    or a ``factor`` (residual ln(m / value) / ln(factor): off by the factor costs 1)."""
+
     value: float = Field(allow_inf_nan=False)
-    tolerance: float = Field(gt=0, allow_inf_nan=False, description="the residual is (metric - value) / tolerance")
+    tolerance: float | None = Field(default=None, gt=0, allow_inf_nan=False,
+                                    description="the residual is (metric - value) / tolerance")
+    factor: float | None = Field(default=None, gt=1, allow_inf_nan=False,
+                                 description="the residual is ln(metric / value) / ln(factor)")
+
+    @model_validator(mode="after")
+    def _one_scale(self):
+        if (self.tolerance is None) == (self.factor is None):
+            raise ValueError("give either a tolerance or a factor (> 1)")
+        if self.factor is not None and not self.value > 0:
+            raise ValueError(f"a factor compares ratios: the value must be > 0, got {self.value}")
+        return self
+
+    def resolved(self) -> tuple:
+        """(value, tolerance) or (value, factor, 'log'): what the cost reads."""
+        return (self.value, self.tolerance) if self.factor is None else (self.value, self.factor, "log")
+
+
+class OrderTarget(_Model):
+    """A ranking the runs must show: ``metric`` of the named targets, smallest first, each
+    next at least ``ratio`` times the one before (a constraint, one per pair out of order)."""
+
+    metric: str = Field(min_length=1)
+    targets: list[str] = Field(min_length=2, description="target names, the smallest metric first")
+    ratio: float = Field(default=1.0, ge=1.0, allow_inf_nan=False,
+                         description="each next >= ratio x the one before (1: plain order)")
 
 
 class Target(_Model):
@@ -81,7 +109,10 @@ class OptimizerOptions(_Model):
     tol: float = Field(default=1e-3, ge=0, description="DE stops when the population's cost spread falls below it")
     polish: bool = Field(default=True, description="finish with L-BFGS-B from the best point (within the budget)")
     penalty: float = Field(default=1e3, gt=0, description="added to the cost per violated constraint (stability target, "
-                                                          "a run that lost stability or failed)")
+                                                          "a run that lost stability or failed, an order)")
+    graded: bool = Field(default=False, description="a violated constraint costs penalty (1 + g), g in [0, 1] how far "
+                                                    "it is missed (docs/calibration.md section 2): a direction for DE "
+                                                    "while no point is feasible")
 
 
 class IdentifiabilityOptions(_Model):
@@ -95,6 +126,7 @@ class CalibrationSpec(_Model):
     vehicle: str = "fsae-ev"
     parameters: dict[str, list[float]] = Field(min_length=1)
     targets: list[Target] = Field(min_length=1)
+    orders: list[OrderTarget] = Field(default_factory=list)
     optimizer: OptimizerOptions = Field(default_factory=OptimizerOptions)
     identifiability: IdentifiabilityOptions = Field(default_factory=IdentifiabilityOptions)
     simulation: SimulationOptions = Field(default_factory=SimulationOptions)
@@ -124,21 +156,25 @@ class ResolvedTarget:
         self.name = target.name or f"{index}: {target.run.controller}, " + (
             target.run.scenario if isinstance(target.run.scenario, str) else
             ", ".join(f"{k} {v}" for k, v in target.run.scenario.items()))
-        self.metrics = {}  # name -> bool (constraint) or (value, tolerance)
+        self.metrics = {}  # name -> bool (constraint), (value, tolerance) or (value, factor, 'log')
+        self.record: list[str] = []  # further metrics an order reads
         for k, v in target.metrics.items():
             if isinstance(v, bool):
                 self.metrics[k] = v
             elif isinstance(v, MetricTarget):
-                self.metrics[k] = (v.value, v.tolerance)
+                self.metrics[k] = v.resolved()
             else:  # a bare number: 5 % of it is the tolerance (chosen: a "close to" a user would accept)
                 self.metrics[k] = (float(v), 0.05 * abs(v))
 
     def payload(self) -> dict:
         """What a worker needs to evaluate this target (plain data, picklable)."""
-        return {"context": self.resolved.context, "controller": self.target.run.controller,
-                "times": None if self.times is None else self.times.tolist(),
-                "measured": {k: v.tolist() for k, v in self.measured.items()},
-                "weights": self.weights, "metrics": self.metrics}
+        out = {"context": self.resolved.context, "controller": self.target.run.controller,
+               "times": None if self.times is None else self.times.tolist(),
+               "measured": {k: v.tolist() for k, v in self.measured.items()},
+               "weights": self.weights, "metrics": self.metrics}
+        if self.record:
+            out["record"] = list(self.record)
+        return out
 
 
 class ResolvedCalibration:
@@ -276,11 +312,35 @@ class ResolvedCalibration:
             elif t.weights is not None:
                 fail((*loc, "weights"), "weights belong to a series target")
             self.targets.append(ResolvedTarget(i, t, rs, self.names, times, measured, weights))
+
+        # orders: a float metric over targets named in this spec
+        index = {t.name: i for i, t in enumerate(spec.targets) if t.name}
+        self.orders: list[dict] = []
+        for j, o in enumerate(spec.orders):
+            loc = ("orders", j)
+            if metric_kinds.get(o.metric) != "float":
+                fail((*loc, "metric"), f"'{o.metric}' is not a numeric metric (metrics: "
+                                       f"{', '.join(sorted(k for k, v in metric_kinds.items() if v == 'float'))})")
+            for name in o.targets:
+                if name not in index:
+                    fail((*loc, "targets"), f"no target named '{name}' (give the targets a 'name'; named: "
+                                            f"{', '.join(index) or 'none'})")
+            if len(set(o.targets)) != len(o.targets):
+                fail((*loc, "targets"), "a target appears twice")
+            idx = [index[n] for n in o.targets]
+            for i in idx:
+                if o.metric not in self.targets[i].metrics and o.metric not in self.targets[i].record:
+                    self.targets[i].record.append(o.metric)
+            self.orders.append({"metric": o.metric, "targets": idx, "ratio": o.ratio})
+        self.graded = spec.optimizer.graded
         # the run contexts by their sweep ids (which leave out the machine's paths), the data in full
         self.id = _stable_hash({"parameters": self.names, "bounds": self.bounds,
                                 "targets": [{**tg.payload(), "context": tg.resolved.context_id}
                                             for tg in self.targets],
-                                "penalty": spec.optimizer.penalty})
+                                "penalty": spec.optimizer.penalty,
+                                # only when used, so the ids of specs without them stay as they were
+                                **({"orders": self.orders} if self.orders else {}),
+                                **({"graded": True} if self.graded else {})})
 
 
 def load_calibration(path: str | Path) -> ResolvedCalibration:
