@@ -18,17 +18,20 @@ parameters:
   # cornering stiffness: the paper's TTC fit is not public; a slick's cornering stiffness
   # varies by about +-30 % with compound, temperature and wear, so 0.7-1.4 of the FSAE file's
   vehicle.tyre.scaling.LKY: [0.7, 1.4]
-  # road grip (LMUX = LMUY scale on the rig fit): 0.5 is a racing slick on dry asphalt, 1.0 the
-  # rig fit as is (mu_y ~3); the paper's 1.5 g tests need at least ~0.5
-  vehicle.tyre.road_friction_scale: [0.5, 1.0]
+  # road grip (LMUX = LMUY scale on the rig fit, mu_y ~3 at 1000 N): 0.3 (mu_y ~0.9, a damp
+  # track or a worn road tyre) to 0.8 (above a slick on dry asphalt, 0.5-0.6). The paper's
+  # Ackermann spins in the 0.12 rad step (1.8 g of neutral-steer demand): in evdiff it does so
+  # only below ~0.42, so the box must reach below that
+  vehicle.tyre.road_friction_scale: [0.3, 0.8]
   # front share of roll stiffness and of roll damping: 0.4 (rear-biased) to 0.8 (strongly
   # front-biased), the range FSAE set-ups span; beyond it one axle carries nearly all the transfer
   vehicle.suspension.roll_stiffness_front_fraction: [0.4, 0.8]
   vehicle.suspension.roll_damping_front_fraction: [0.4, 0.8]
   # the side-slip PID's gains the paper does not give (docs/linear-model.md section 6): kp from
-  # none to the scheduled gain itself, ki from a 1-s to a 0.1-s integral time
+  # none to the scheduled gain itself; ki from a 5-s integral time (the test's length) to a
+  # 1/6-s one (faster asks the inner wheel for more torque than it can carry: it locks or flares)
   controller.side_slip.kp: [0.0, 1.0]
-  controller.side_slip.ki_per_s: [1.0, 10.0]
+  controller.side_slip.ki_per_s: [0.2, 6.0]
 targets:
   - {name: step01-ET, run: {controller: equal-torque, scenario: step-0.1},
      metrics: {e_beta: {value: 0.01255, factor: 2}, e_r: {value: 0.09607, factor: 2}}}

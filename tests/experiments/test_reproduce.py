@@ -112,8 +112,9 @@ def test_report_has_every_claim_and_section(report):
     verdicts = table[CAR]
     assert set(verdicts) == {c.id for c in C.CLAIMS}
     assert set(verdicts.values()) <= {"reproduced", "not reproduced"}
-    headings = ("## 1. Table 2", "## 2. The paper's claims", "## 3. What each car can reach", "## 4. Sensitivity",
-                "## 5. Why", "## 6. Figures", "## 7. The paper's controller", "## 8. Parameters used")
+    headings = ("## 1. Table 2", "## 2. The paper's claims", "## 3. What each car can reach", "## 4. The grip window",
+                "## 5. Sensitivity", "## 6. Why", "## 7. Figures", "## 8. The paper's controller",
+                "## 9. Parameters used")
     at = [report.index(h) for h in headings]
     assert at == sorted(at)  # results first, the parameters last
     assert not re.search(r"\bnan\b", report, re.IGNORECASE)  # no NaN anywhere
@@ -242,6 +243,7 @@ def test_two_cars_side_by_side(two_cars):
     assert (heavy["e_beta"] != light["e_beta"]).any()  # the mass reached the second car's runs
     assert "Not run (`--no-sensitivity`)" in report
     assert not (out / "fsae-ev" / "sensitivity.csv").exists()
+    assert not (out / "fsae-ev" / "grip_window.csv").exists()
 
 
 def test_origin_column_of_an_edited_file(two_cars):
@@ -267,7 +269,7 @@ def test_two_car_report_no_machine_path_no_repeated_paragraph(two_cars):
 def test_repeated_paragraph_replaced_by_a_pointer():
     """A paragraph two cars share word for word is written once; the second place points to
     the first by its headings; different paragraphs are left alone."""
-    lines = ["## 5. Why", "", "### `a`", "", "Same text.", "", "Own text a.", "", "### `b`", "", "Same text.", "",
+    lines = ["## 6. Why", "", "### `a`", "", "Same text.", "", "Own text a.", "", "### `b`", "", "Same text.", "",
              "Own text b.", ""]
     out = R.unique_paragraphs(lines)
     text = "\n".join(out)
@@ -301,7 +303,7 @@ def test_bad_vehicle(tmp_path):
 
 
 def test_the_paper_controller_on_estimated_side_slip(results, report):
-    """Section 7 runs the paper's four tests with the side-slip PID on automotive sensors and
+    """Section 8 runs the paper's four tests with the side-slip PID on automotive sensors and
     the EKF: each row agrees with an independent run, and the true-state column is the
     Table 2 run's own number."""
     from evdiff.simulation import Simulation
@@ -311,7 +313,48 @@ def test_the_paper_controller_on_estimated_side_slip(results, report):
     sol = Simulation("fsae-ev", "side-slip-pid", "step-0.1", sensors="automotive", estimator="ekf").solve()
     assert est["e_beta"][0] == pytest.approx(sol.metrics()["e_beta"], rel=1e-12)
     assert est["beta_estimate_rms_error_rad"][0] > 0.0
-    section = report[report.index("## 7. The paper's controller on estimated side slip"):]
+    section = report[report.index("## 8. The paper's controller on estimated side slip"):]
     table = pd.read_csv(results[0] / "table2.csv")
     pid = table[(table["scenario"] == "step-0.1") & (table["controller"] == "side-slip-pid")].iloc[0]
     assert f"| step-0.1 | {pid['e_beta']:.5f} | {est['e_beta'][0]:.5f} |" in section
+
+
+def test_grip_window_follows_from_its_runs(results, report):
+    """Each car's grip scan: the as-run column is the main run, each check recomputed here
+    from runs.csv (independently of window.py's code), and the window printed is the run of
+    all-true columns around the car's own grip."""
+    from evdiff.experiments import window as W
+
+    out = results[0]
+    paper = P.paper_table2().set_index(["scenario", "controller"])
+    for car in PAPER_CARS:
+        df = pd.read_csv(out / car / "grip_window.csv")
+        vehicle = load_vehicle(car)
+        assert list(df["road_friction_scale"]) == W.grip_values(vehicle)
+        own = df[df["own"]].iloc[0]
+        assert own["road_friction_scale"] == vehicle.tyre.road_friction_scale
+        runs = pd.read_csv(out / car / "runs.csv").set_index(["scenario", "controller"])
+        ack_lost = {sc: not runs.loc[(sc, "ackermann"), "stable"] for sc in ("step-0.12", "sine-0.13")}
+        others = runs.drop([("step-0.12", "ackermann"), ("sine-0.13", "ackermann")])
+        assert bool(own["stability"]) == (all(ack_lost.values()) and bool(others["stable"].all()))
+        ratios = [runs.loc[k, "e_beta"] / paper.loc[k, "e_beta"] for k in paper.index]
+        assert bool(own["e_beta"]) == all(0.5 <= x <= 2.0 for x in ratios)
+        ordered = all(runs.loc[(sc, "side-slip-pid"), m] < runs.loc[(sc, "ackermann"), m] < runs.loc[(sc, "equal-torque"), m]
+                      for sc in ("step-0.1", "sine-0.1") for m in ("e_beta", "e_r"))
+        assert bool(own["orders"]) == ordered
+        verdicts = R.parse_claims_table(report)[car]
+        assert own["claims_held"] == sum(v == "reproduced" for v in verdicts.values())
+        assert df["all"].tolist() == df[list(W.CHECKS)].all(axis=1).tolist()
+        section = R.section_of(report, 4, car)
+        flags = df["all"].tolist()
+        i = int(df.index[df["own"]][0])
+        if not flags[i]:
+            assert "does not keep all four at its own grip" in section
+        else:
+            lo = hi = i
+            while lo > 0 and flags[lo - 1]:
+                lo -= 1
+            while hi < len(flags) - 1 and flags[hi + 1]:
+                hi += 1
+            assert (f"keeps all four from road_friction_scale {df['road_friction_scale'][lo]:g} to "
+                    f"{df['road_friction_scale'][hi]:g}") in section

@@ -76,7 +76,7 @@ def evaluate_target(target: dict, params: dict) -> dict:
             r = w * (yhat - y) / math.sqrt(len(y))
             res.extend(np.nan_to_num(r, nan=0.0).tolist())
     metrics = compute_metrics(sol)
-    duration = sol.scenario.duration_s
+    duration = sol.scenario.total_duration_s
 
     def lost_by() -> float:  # a run that had to hold: how early it lost (0 at the end, 1 at once)
         return _clip01(1.0 - (sol.t_loss_s or 0.0) / duration)

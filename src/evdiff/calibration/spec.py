@@ -296,7 +296,7 @@ class ResolvedCalibration:
                     fail(sloc, f"{p}: empty or non-finite values")
                 if len(times) < 2 or not np.all(np.diff(times) > 0):
                     fail(sloc, f"{p}: time_s must increase strictly (at least 2 rows)")
-                dur = rs.scenario.duration_s
+                dur = rs.scenario.total_duration_s
                 if times[0] < 0 or times[-1] > dur + 1e-9:
                     fail(sloc, f"{p}: time_s spans [{times[0]}, {times[-1]}] s, outside the run's [0, {dur}] s")
                 cols = [c for c in df.columns if c != "time_s"]

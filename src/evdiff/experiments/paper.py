@@ -11,9 +11,12 @@ CONTROLLERS = ("equal-torque", "ackermann", "side-slip-pid")
 """The paper's three electronic differentials, as built-in controller names: the two
 baselines (an open differential, the Ackermann wheel-speed method) and the proposal."""
 
-PAPER_CARS = ("fsae-ev",)
+PAPER_CARS = ("fsae-ev", "fsae-ev-paper")
 """The presets ``evdiff reproduce`` runs side by side by default: the cars that stand for the
-paper's (add a preset's name here and the report shows it beside the others)."""
+paper's (add a preset's name here and the report shows it beside the others). ``fsae-ev`` is
+the physical car (each value the paper does not give chosen for a reason); ``fsae-ev-paper``
+is the same car with those values fitted to the paper's results
+(examples/calibration/paper.yaml)."""
 
 PROPOSED = "side-slip-pid"
 """The paper's method, the one its claims are about."""

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from evdiff.experiments import claims as C
 from evdiff.experiments import sensitivity as S
+from evdiff.experiments import window as W
 from evdiff.experiments.paper import CONTROLLER_LABELS, CONTROLLERS, PROPOSED, SCENARIO_LABELS, SCENARIOS
 from evdiff.models.linear import LinearModel
 from evdiff.models.vehicle import G, motor_torque_limits, static_loads
@@ -277,6 +278,56 @@ def bounds_section(cars, number: int) -> list[str]:
                 text += (" The baselines' " + ", ".join(f"{paper[(sc, c)].e_r:.4f}" for c in above)
                          + " rad/s lie above the floor.")
             lines += [text, ""]
+    return lines
+
+
+def window_intro() -> list[str]:
+    return [
+        "The paper's qualitative results hold together only over a narrow band of road grip. Each car's 12 runs "
+        "are repeated at road_friction_scale (the tyre's LMUX = LMUY scale) "
+        + ", ".join(f"{s:+.1%}" for s in W.GRIP_STEPS if s) + " from its own, and at each the following are "
+        f"checked ({CHECK} = holds; numbers in `<car>/grip_window.csv`):", "",
+        *(f"- **{k}**: {text};" for k, text in W.CHECKS.items()), "",
+        "The *window* is the run of scanned grip values around the car's own at which all four hold; its true "
+        "edges lie between its last value and the next scanned one.", ""]
+
+
+def window_section(win, label: str) -> list[str]:
+    """One car's grip scan: checks (rows) x grip (columns) and its window in words."""
+    pts = win.points
+    head = "| road_friction_scale | " + " | ".join(f"{p.road_friction_scale:g}" + (" (as run)" if p.own else "")
+                                                for p in pts) + " |"
+    lines = [head, "|---|" + ":---:|" * len(pts)]
+    for key in W.CHECKS:
+        lines.append(f"| {key} | " + " | ".join(CHECK if p.checks[key] else CROSS for p in pts) + " |")
+    lines.append("| **all four** | " + " | ".join(CHECK if p.holds else CROSS for p in pts) + " |")
+    lines.append("| claims reproduced | " + " | ".join(f"{p.claims_held}/{win.n_claims}" for p in pts) + " |")
+    lines.append("| stable runs | " + " | ".join(f"{p.stable_runs}/{len(SCENARIOS) * len(CONTROLLERS)}"
+                                                for p in pts) + " |")
+    lines.append("")
+    w = win.window
+    if w is None:
+        failed = [k for k, ok in next(p for p in pts if p.own).checks.items() if not ok]
+        held = [f"{p.road_friction_scale:g}" for p in pts if p.holds]
+        lines.append(f"`{label}` does not keep all four at its own grip ({win.own_scale:g}; it misses "
+                     + ", ".join(failed) + ")" + (f"; they hold at {', '.join(held)}." if held else
+                                                  ", nor at any scanned grip."))
+    else:
+        lo, hi = w
+        i_lo = next(i for i, p in enumerate(pts) if p.road_friction_scale == lo)
+        i_hi = next(i for i, p in enumerate(pts) if p.road_friction_scale == hi)
+        ends = []
+        if i_lo > 0:
+            ends.append(f"below {pts[i_lo - 1].road_friction_scale:g} "
+                        + ", ".join(k for k, ok in pts[i_lo - 1].checks.items() if not ok) + " fails")
+        if i_hi < len(pts) - 1:
+            ends.append(f"at {pts[i_hi + 1].road_friction_scale:g} "
+                        + ", ".join(k for k, ok in pts[i_hi + 1].checks.items() if not ok) + " fails")
+        open_end = i_lo == 0 or i_hi == len(pts) - 1
+        lines.append(f"`{label}` keeps all four from road_friction_scale {lo:g} to {hi:g}: a window "
+                     f"{'at least ' if open_end else ''}{hi - lo:.3g} wide, {(hi - lo) / win.own_scale:.1%} of its "
+                     f"grip ({'; '.join(ends) if ends else 'it reaches both ends of the scan'}).")
+    lines.append("")
     return lines
 
 
@@ -691,7 +742,7 @@ def unique_paragraphs(lines: list[str]) -> list[str]:
 def write_report(path, *, cars, paper_claims, wall_time_s) -> Path:
     """Write REPORT.md for the cars of :func:`evdiff.experiments.reproduce.reproduce`:
     results first (Table 2 and the claims beside the paper's, what each car can reach),
-    then the sensitivity, the physics, the figures, estimated side slip, and last the
+    then the grip window, the sensitivity, the physics, the figures, estimated side slip, and last the
     parameters."""
     from evdiff import __version__
 
@@ -734,7 +785,14 @@ def write_report(path, *, cars, paper_claims, wall_time_s) -> Path:
     lines += claims_table(cars, paper_claims)
     lines.append("")
     lines += bounds_section(cars, 3)
-    lines += ["## 4. Sensitivity to what the paper does not give", ""]
+    lines += ["## 4. The grip window: claims and stability against road grip", ""]
+    if all(r.window is None for r in cars):
+        lines += ["Not run (`--no-sensitivity`).", ""]
+    else:
+        lines += window_intro()
+        for r in cars:
+            lines += [car_heading(r), ""] + (["Not run.", ""] if r.window is None else window_section(r.window, r.label))
+    lines += ["## 5. Sensitivity to what the paper does not give", ""]
     if all(r.sensitivity is None for r in cars):
         lines += ["Not run (`--no-sensitivity`).", ""]
     else:
@@ -757,11 +815,11 @@ def write_report(path, *, cars, paper_claims, wall_time_s) -> Path:
             lines += [f"Rig grip of `{r.label}`: mu_y {_rig_mu(r.vehicle):.2f} at the static rear load.", ""]
             lines += sensitivity_matrix(r.sensitivity, r.claims)
             lines.append("")
-    lines += ["## 5. Why: the physics behind the verdicts", ""]
+    lines += ["## 6. Why: the physics behind the verdicts", ""]
     for r in cars:
         lines += [car_heading(r), ""]
         lines += physics_section(r.vehicle, r.runs, r.claims, r.sensitivity, r.label)
-    lines += ["## 6. Figures", "",
+    lines += ["## 7. Figures", "",
               "The analogues of the paper's Figures 6-19: for each test, the signals the paper plots (docs/metrics.md "
               "section 6), the three methods overlaid; the files are named by test and signal.", ""]
     for r in cars:
@@ -769,11 +827,11 @@ def write_report(path, *, cars, paper_claims, wall_time_s) -> Path:
         lines += [f"| `{r.folder}/figures/{f.file}` | {_cell(f.caption)} |" for f in r.figures]
         lines.append("")
     if any(r.estimated for r in cars):
-        lines += ["## 7. The paper's controller on estimated side slip", ""] + estimated_intro()
+        lines += ["## 8. The paper's controller on estimated side slip", ""] + estimated_intro()
         for r in cars:
             if r.estimated:
                 lines += [car_heading(r), ""] + estimated_table(r.runs, r.estimated)
-    lines += parameters_section(cars, 8)
+    lines += parameters_section(cars, 9)
     path.write_text("\n".join(unique_paragraphs(lines)) + "\n")
     return path
 
@@ -815,9 +873,9 @@ def section_of(text: str, number: int, label: str | None = None) -> str:
 def parse_sensitivity_matrix(text: str, label: str | None = None) -> tuple[list[str], dict[str, list[bool]]]:
     """(column labels, {claim id: [holds per column]}) read back from a REPORT.md's
     sensitivity section (of car ``label``; the first car's if None)."""
-    part = section_of(text, 4)
+    part = section_of(text, 5)
     if label is not None:
-        part = section_of(text, 4, label)
+        part = section_of(text, 5, label)
     ids = {c.id for c in C.CLAIMS}
     labels, rows = [], {}
     for cells in _rows(part):

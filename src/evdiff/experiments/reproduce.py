@@ -10,7 +10,8 @@ evdiff imports this module but the command line.
 ``reproduce(out, vehicles)`` runs everything for each vehicle (default
 :data:`~evdiff.experiments.paper.PAPER_CARS`) and writes, into ``out``:
 
-- ``REPORT.md``: the results of all cars beside the paper's, explained; then the parameters;
+- ``REPORT.md``: the results of all cars beside the paper's, explained; then the grip window;
+  then the parameters;
 - ``table2.csv`` / ``table2.md``: vehicle, scenario, controller, e_beta, e_r with the paper's
   value and the ratio evdiff / paper beside each, stable, t_loss;
 - ``paper_claims.json``: each claim decided on the paper's own Table 2 (null: it does not
@@ -22,6 +23,8 @@ and, into ``out/<car>/`` for each car (``<car>`` its name, made unique):
 - ``claims.json``: each claim of docs/metrics.md section 6 with its verdict and numbers;
 - ``sensitivity.csv`` / ``sensitivity_runs.csv``: the claims at each point of the
   sensitivity grid, and the runs they come from (:mod:`evdiff.experiments.sensitivity`);
+- ``grip_window.csv``: the paper's qualitative results at each road grip scanned around the
+  car's own (:mod:`evdiff.experiments.window`);
 - ``estimated_side_slip.csv``: the paper's controller on estimated side slip;
 - ``figures/*.png``: the analogues of the paper's Figures 6-19;
 - ``vehicle-used.yaml``: the vehicle exactly as run.
@@ -41,6 +44,7 @@ from evdiff.experiments import figures as F
 from evdiff.experiments import published as P
 from evdiff.experiments import report as R
 from evdiff.experiments import sensitivity as S
+from evdiff.experiments import window as W
 from evdiff.experiments.paper import CONTROLLERS, PAPER_CARS, SCENARIOS
 from evdiff.experiments.runs import (
     Progress, estimated_runs, records, run_matrix, runs_frame, table2_frame,
@@ -63,6 +67,7 @@ class CarResult:
     figures: list
     estimated: list
     step_bounds: dict
+    window: object | None = None
 
 
 @dataclass
@@ -126,7 +131,7 @@ def count_steps(sensitivity: bool, n_vehicles: int = 1) -> int:
     """Units of work :func:`reproduce` reports through ``progress`` (for a progress bar)."""
     n = len(SCENARIOS) * len(CONTROLLERS) + len(SCENARIOS) + F.figure_count()  # + the estimated runs
     if sensitivity:
-        n += S.point_count() * len(SCENARIOS) * len(CONTROLLERS)
+        n += (S.point_count() + W.point_count()) * len(SCENARIOS) * len(CONTROLLERS)
     return n * n_vehicles + 1
 
 
@@ -158,6 +163,10 @@ def _run_car(label, car, car_path, out: Path, sensitivity: bool, progress) -> Ca
         sens = S.run_sensitivity(car, progress=progress, reuse=runs)
         sens.frame().to_csv(folder / "sensitivity.csv", index=False)
         sens.runs_frame().to_csv(folder / "sensitivity_runs.csv", index=False)
+    win = None
+    if sensitivity:
+        win = W.run_window(car, progress=progress, reuse=runs)
+        win.frame().to_csv(folder / "grip_window.csv", index=False)
     estimated = estimated_runs(car, progress)
     pd.DataFrame(estimated).to_csv(folder / "estimated_side_slip.csv", index=False)
     figs = F.make_figures(runs, folder / "figures", progress=progress)
@@ -165,7 +174,7 @@ def _run_car(label, car, car_path, out: Path, sensitivity: bool, progress) -> Ca
     bounds = {sc: B.scenario_step_bound(car, runs[(sc, CONTROLLERS[0])].solution.scenario, m_max)
               for sc in SCENARIOS if sc.startswith("step")}
     return CarResult(label, label, car, car_path, runs, table2_frame(runs), claim_results, sens, figs, estimated,
-                     bounds)
+                     bounds, win)
 
 
 def reproduce(out="results", vehicles=None, *, sensitivity: bool = True,
@@ -196,7 +205,7 @@ def reproduce(out="results", vehicles=None, *, sensitivity: bool = True,
         files += [f"{r.folder}/{f}" for f in ("runs.csv", "claims.json", "vehicle-used.yaml",
                                               "estimated_side_slip.csv")]
         if r.sensitivity is not None:
-            files += [f"{r.folder}/sensitivity.csv", f"{r.folder}/sensitivity_runs.csv"]
+            files += [f"{r.folder}/sensitivity.csv", f"{r.folder}/sensitivity_runs.csv", f"{r.folder}/grip_window.csv"]
         files += [f"{r.folder}/figures/{f.file}" for f in r.figures]
     wall = time.perf_counter() - t_start
     R.write_report(out / "REPORT.md", cars=results, paper_claims=paper_claims, wall_time_s=wall)
