@@ -18,20 +18,22 @@ parameters:
   # cornering stiffness: the paper's TTC fit is not public; a slick's cornering stiffness
   # varies by about +-30 % with compound, temperature and wear, so 0.7-1.4 of the FSAE file's
   vehicle.tyre.scaling.LKY: [0.7, 1.4]
-  # road grip (LMUX = LMUY scale on the rig fit, mu_y ~3 at 1000 N): 0.3 (mu_y ~0.9, a damp
-  # track or a worn road tyre) to 0.8 (above a slick on dry asphalt, 0.5-0.6). The paper's
-  # Ackermann spins in the 0.12 rad step (1.8 g of neutral-steer demand): in evdiff it does so
-  # only below ~0.42, so the box must reach below that
-  vehicle.tyre.road_friction_scale: [0.3, 0.8]
-  # front share of roll stiffness and of roll damping: 0.4 (rear-biased) to 0.8 (strongly
-  # front-biased), the range FSAE set-ups span; beyond it one axle carries nearly all the transfer
-  vehicle.suspension.roll_stiffness_front_fraction: [0.4, 0.8]
-  vehicle.suspension.roll_damping_front_fraction: [0.4, 0.8]
+  # road grip (LMUX = LMUY scale on the rig fit, mu_y ~3 at 1000 N): 0.4 (mu_y ~1.2, a slick
+  # on a cool or dusty track) to 0.7 (above dry asphalt's 0.5-0.6). The paper's results need
+  # a band: grip for the 1.5 g of the 0.1 rad step (the PID's yaw rate on r*), too little for
+  # the 1.8 g of the 0.12 rad step with Ackermann (it spins); a wider box (0.3-1.0 was tried)
+  # spends DE's budget where one of the two cannot happen
+  vehicle.tyre.road_friction_scale: [0.4, 0.7]
+  # front share of roll stiffness and of roll damping: 0.3 (rear-biased, an oversteering
+  # set-up: the rear axle takes most of the load transfer) to 0.8 (strongly front-biased), the
+  # range FSAE set-ups span; beyond it one axle carries nearly all the transfer
+  vehicle.suspension.roll_stiffness_front_fraction: [0.3, 0.8]
+  vehicle.suspension.roll_damping_front_fraction: [0.3, 0.8]
   # the side-slip PID's gains the paper does not give (docs/linear-model.md section 6): kp from
   # none to the scheduled gain itself; ki from a 5-s integral time (the test's length) to a
-  # 1/6-s one (faster asks the inner wheel for more torque than it can carry: it locks or flares)
+  # 1/4-s one (at that grip, faster asks the inner wheel for more torque than it can carry: it locks or flares)
   controller.side_slip.kp: [0.0, 1.0]
-  controller.side_slip.ki_per_s: [0.2, 6.0]
+  controller.side_slip.ki_per_s: [0.2, 4.0]
 targets:
   - {name: step01-ET, run: {controller: equal-torque, scenario: step-0.1},
      metrics: {e_beta: {value: 0.01255, factor: 2}, e_r: {value: 0.09607, factor: 2}}}
@@ -58,5 +60,5 @@ orders:  # Table 2's rankings, smallest first
   - {metric: e_r, targets: [sine01-PID, sine01-Ack, sine01-ET]}
 # graded: an infeasible point's penalty says how far it is from feasible (docs/calibration.md 2);
 # 100 exceeds any feasible cost here (12 ratio residuals of at most ~3 each: ~100 only if all are 3x off)
-optimizer: {method: differential-evolution, max_evaluations: 720, seed: 1, popsize: 8, polish: false,
+optimizer: {method: differential-evolution, max_evaluations: 480, seed: 1, popsize: 8, polish: false,
             penalty: 100.0, graded: true}

@@ -29,7 +29,7 @@ HEADER = """\
 SOURCE = ('source: "fsae-ev (Table 1 of Fu, Hoseinnezhad, Bab-Hadiashar & Jazar, IJEHV 6(2), 2014) with the '
           'values the paper leaves open fitted by evdiff calibrate to its Table 2 and stability results '
           '(examples/calibration/paper.yaml)"')
-MARK = re.compile(r"# fitted \(was ([^)]*)\): targets .*?, bounds (\[[^\]]*\])(, NOT identified by the targets)?$")
+MARK = re.compile(r"# fitted(?: \(was ([^)]*)\))?: targets .*?, bounds (\[[^\]]*\])(, NOT identified by the targets)?$")
 
 
 def preset_text(best: str) -> str:
@@ -44,7 +44,7 @@ def preset_text(best: str) -> str:
         elif ln.startswith("source: "):
             ln = SOURCE
         ln = MARK.sub(lambda m: f"# fitted: examples/calibration/paper.yaml, bounds {m.group(2)}; fsae-ev: "
-                                f"{m.group(1)}{m.group(3) or ''}", ln)
+                                f"{m.group(1) or 'not set (the tyre file, 1)'}{m.group(3) or ''}", ln)
         out.append(ln)
     return HEADER + "\n".join(out) + "\n"
 

@@ -113,8 +113,8 @@ def reference_preset(vehicle, vehicle_path) -> str:
 def parameter_origins(vehicle, vehicle_path) -> dict[str, tuple[object, str, str, str]]:
     """``{dotted key: (value, origin, reason, file note)}`` of a car. The origin compares the value with
     the shipped preset (:func:`reference_preset`): "changed from preset `p` (its value)",
-    else what the preset's file says of it: "paper (Table 1)" or "chosen" (with the preset's
-    reason), or "not stated in the preset". The reason is the preset's; the file note is the
+    else what the preset's file says of it: "paper (Table 1)", "fitted" (by evdiff calibrate)
+    or "chosen" (with the preset's reason), or "not stated in the preset". The reason is the preset's; the file note is the
     car's own file's comment where that says something else."""
     from evdiff.parameters.vehicle import PRESET_DIR, load_vehicle
 
@@ -135,6 +135,8 @@ def parameter_origins(vehicle, vehicle_path) -> dict[str, tuple[object, str, str
             origin = f"not in preset `{name}`"
         elif comment.startswith("Table 1"):
             origin = "paper (Table 1)"
+        elif comment.startswith("fitted"):  # a value evdiff calibrate fitted (fsae-ev-paper)
+            origin = "fitted"
         elif comment:
             origin = "chosen"
         else:
@@ -156,7 +158,8 @@ def parameters_section(cars, number: int) -> list[str]:
                      f"compared with the preset `{reference_preset(r.vehicle, r.vehicle_path)}`: {n_paper} values are "
                      f"the paper's Table 1, {n_changed} changed from the preset. Source: {_cell(r.vehicle.source)}.")
     lines += ["", "The other values are chosen, with the reason the preset gives beside each (the paper does not "
-              "give them).", "",
+              "give them), or fitted to the paper's results (the preset's comment says to what, within which bounds).",
+              "",
               "| parameter | " + " | ".join(f"`{r.label}` | origin" for r in cars) + " | reason given |",
               "|---|" + "---|---|" * len(cars) + "---|"]
     for key in keys:
