@@ -45,8 +45,10 @@ def test_table2_csv(results):
     df = pd.read_csv(results[0] / "table2.csv")
     assert set(df.columns) == {"vehicle", *TABLE2_COLUMNS, "e_beta_paper", "e_beta_ratio", "e_r_paper", "e_r_ratio"}
     assert list(df.vehicle.unique()) == list(PAPER_CARS)
-    assert len(df) == len(SCENARIOS) * len(CONTROLLERS) == 12
-    assert set(zip(df.scenario, df.controller)) == {(s, c) for s in SCENARIOS for c in CONTROLLERS}
+    assert len(df) == len(SCENARIOS) * len(CONTROLLERS) * len(PAPER_CARS) == 12 * len(PAPER_CARS)
+    for car in PAPER_CARS:
+        mine = df[df.vehicle == car]
+        assert set(zip(mine.scenario, mine.controller)) == {(s, c) for s in SCENARIOS for c in CONTROLLERS}
     assert not df[list(TABLE2_COLUMNS)].isna().any().any()
     assert df["stable"].dtype == bool
     assert all(math.isfinite(x) for x in df["t_loss"])
@@ -73,15 +75,18 @@ def test_table2_paper_column_and_ratio(results):
             else:
                 assert paper == float(pub[head.index(col)])
                 assert ratio == pytest.approx(getattr(row, m) / paper, rel=1e-12)
-    assert df["e_r_paper"].notna().sum() == len(published) == 6
+    assert df["e_r_paper"].notna().sum() == len(published) * len(PAPER_CARS) == 6 * len(PAPER_CARS)
 
 
-def test_runs_csv_agrees_with_table2(results):
-    runs = pd.read_csv(results[0] / CAR / "runs.csv")
+@pytest.mark.parametrize("car", PAPER_CARS)
+def test_runs_csv_agrees_with_table2(results, car):
+    runs = pd.read_csv(results[0] / car / "runs.csv")
     table = pd.read_csv(results[0] / "table2.csv")
+    table = table[table.vehicle == car]
     assert len(runs) == 12
     assert not runs.isna().any().any()
     merged = table.merge(runs, on=["scenario", "controller"], suffixes=("", "_runs"))
+    assert len(merged) == 12
     for col in ("e_beta", "e_r", "t_loss"):
         assert merged[col].tolist() == pytest.approx(merged[f"{col}_runs"].tolist(), rel=1e-9)
     assert merged["stable"].tolist() == merged["stable_runs"].tolist()
@@ -91,7 +96,8 @@ def test_table2_md_in_report(results, report):
     md = (results[0] / "table2.md").read_text()
     assert md.count("\n") == 14  # header, rule, 12 rows
     assert md.strip() in report
-    df = pd.read_csv(results[0] / "table2.csv").set_index(["scenario", "controller"])
+    df = pd.read_csv(results[0] / "table2.csv")
+    df = df[df.vehicle == CAR].set_index(["scenario", "controller"])
     row = df.loc[("step-0.1", "side-slip-pid")]
     assert f"| {row.e_r_paper:.5f} | {row.e_r:.5f} ({row.e_r_ratio:.2f}x) |" in md
 
@@ -135,10 +141,12 @@ def test_report_verdicts_follow_from_numbers(results, report):
     assert table[R.PAPER_COLUMN] == {cid: R._paper_verdict(c) for cid, c in on_paper.items()}
 
 
-def test_some_verdicts_directly_from_table2(results, report):
-    """Independent of claims.py: the verdicts that only need table2.csv."""
-    df = pd.read_csv(results[0] / "table2.csv").set_index(["scenario", "controller"])
-    verdicts = R.parse_claims_table(report)[CAR]
+@pytest.mark.parametrize("car", PAPER_CARS)
+def test_some_verdicts_directly_from_table2(results, report, car):
+    """Independent of claims.py: the verdicts that only need table2.csv, for each car."""
+    df = pd.read_csv(results[0] / "table2.csv")
+    df = df[df.vehicle == car].set_index(["scenario", "controller"])
+    verdicts = R.parse_claims_table(report)[car]
 
     def best(sc, metric):
         rows = [(not df.loc[(sc, c), "stable"], df.loc[(sc, c), metric], c) for c in CONTROLLERS]
