@@ -21,6 +21,7 @@ chassis:
   unsprung_mass_rear_kg: 28.0    # not given: 14 kg per rear corner, the front's plus the driveshaft/gear share of a rear drive
   unsprung_cg_height_front_m: 0.218  # not given: the wheel centre, i.e. the paper's tyre radius R
   unsprung_cg_height_rear_m: 0.218   # not given: as the front
+  roll_coupling: none               # the paper's equations are uncoupled (roll reaches the planar motion only through the tyres), and this preset reproduces the paper; "inertial" couples the rolling sprung mass to the lateral and yaw equations and balances the energy (docs/model.md section 3.8)
 
 suspension:
   roll_stiffness_Nm_per_rad: 51500.0   # Table 1 (total k)
