@@ -31,18 +31,19 @@ def run_json(*args) -> dict:
 
 def _same_metrics(out: dict, sol) -> None:
     m, f = sol.metrics(), sol.final()
-    for key in ("e_beta", "e_r", "t_loss", "peak_abs_beta", "peak_inner_slip_ratio"):
+    for key in ("e_beta", "e_r", "peak_abs_beta", "peak_inner_slip_ratio"):
         assert out["metrics"][key] == pytest.approx(m[key], rel=1e-12, abs=1e-15), key
+    assert out["metrics"]["t_loss_s"] == m["t_loss_s"] == sol.t_loss_s  # None when stable
     assert out["metrics"]["stable"] is m["stable"]
-    for key in ("beta", "yaw_rate", "vx", "vy", "roll", "yaw_rate_target"):
+    for key in ("side_slip_rad", "yaw_rate_radps", "vx_mps", "vy_mps", "roll_rad", "yaw_rate_target_radps"):
         assert out["final"][key] == pytest.approx(f[key], rel=1e-12, abs=1e-15), key
 
 
 def test_json_keys_and_values_equal_api():
     out = run_json("--vehicle", "fsae-ev", "--controller", "ackermann", "--scenario", "step", "--amplitude", "0.1")
     assert {"metrics", "final", "controller", "scenario"} <= set(out)
-    assert {"e_beta", "e_r", "stable", "t_loss"} <= set(out["metrics"])
-    assert {"beta", "yaw_rate", "vx"} <= set(out["final"])
+    assert {"e_beta", "e_r", "stable", "t_loss_s"} <= set(out["metrics"])
+    assert {"side_slip_rad", "yaw_rate_radps", "vx_mps"} <= set(out["final"])
     assert out["controller"] == "ackermann"
     assert out["scenario"]["kind"] == "step" and out["scenario"]["amplitude_rad"] == 0.1
     assert isinstance(out["metrics"]["stable"], bool)

@@ -169,6 +169,6 @@ def test_feedforward_alone_zeroes_the_linear_steady_side_slip(fsae):
     sc = step(0.005, duration_s=6.0)
     passive = Simulation(v, EqualTorque(), sc).solve().final()
     ff = Simulation(v, SideSlipPID(kp=0.0, ki_per_s=0.0, kd_s=0.0, feedforward=True), sc).solve().final()
-    assert abs(ff["beta"]) < 0.01 * abs(passive["beta"])
+    assert abs(ff["side_slip_rad"]) < 0.01 * abs(passive["side_slip_rad"])
     d_t = ff["torque_rr_Nm"] - ff["torque_rl_Nm"]
     assert d_t == pytest.approx(LinearModel.from_vehicle(v, 15.0).dT_star_per_delta * 0.005, rel=1e-6)

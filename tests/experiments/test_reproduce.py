@@ -47,11 +47,12 @@ def test_table2_csv(results):
     assert list(df.vehicle.unique()) == list(PAPER_CARS)
     assert len(df) == len(SCENARIOS) * len(CONTROLLERS) == 12
     assert set(zip(df.scenario, df.controller)) == {(s, c) for s in SCENARIOS for c in CONTROLLERS}
-    assert not df[list(TABLE2_COLUMNS)].isna().any().any()
+    assert not df[[c for c in TABLE2_COLUMNS if c != "t_loss_s"]].isna().any().any()
     assert df["stable"].dtype == bool
-    assert all(math.isfinite(x) for x in df["t_loss"])
     assert all(math.isfinite(x) and x >= 0 for x in pd.concat([df["e_beta"], df["e_r"]]))
-    assert all((t == -1.0) == s for t, s in zip(df["t_loss"], df["stable"]))
+    # t_loss_s is empty exactly for the stable runs, a time inside the run for the others
+    assert all(math.isnan(t) == s for t, s in zip(df["t_loss_s"], df["stable"]))
+    assert all(s or 0.0 < t <= 20.0 for t, s in zip(df["t_loss_s"], df["stable"]))
 
 
 def test_table2_paper_column_and_ratio(results):
@@ -80,10 +81,10 @@ def test_runs_csv_agrees_with_table2(results):
     runs = pd.read_csv(results[0] / CAR / "runs.csv")
     table = pd.read_csv(results[0] / "table2.csv")
     assert len(runs) == 12
-    assert not runs.isna().any().any()
+    assert not runs.drop(columns="t_loss_s").isna().any().any()
     merged = table.merge(runs, on=["scenario", "controller"], suffixes=("", "_runs"))
-    for col in ("e_beta", "e_r", "t_loss"):
-        assert merged[col].tolist() == pytest.approx(merged[f"{col}_runs"].tolist(), rel=1e-9)
+    for col in ("e_beta", "e_r", "t_loss_s"):
+        assert merged[col].tolist() == pytest.approx(merged[f"{col}_runs"].tolist(), rel=1e-9, nan_ok=True)
     assert merged["stable"].tolist() == merged["stable_runs"].tolist()
 
 

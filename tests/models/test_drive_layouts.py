@@ -41,7 +41,7 @@ def test_locked_differential_gives_equal_wheel_speeds():
     """One spin equation for both wheels: equal speeds exactly, every step, while the torques
     split unequally (the spool passes torque to the wheel that grips)."""
     sol = Simulation(_diff("locked"), "equal-torque", POWER_TURN).solve()
-    assert sol.stable and sol.rk4_steps <= 3100  # no stiff coupling: ~one step per sample
+    assert sol.stable and sol.rk_steps <= 3100  # no stiff coupling: ~one step per sample
     np.testing.assert_array_equal(sol["wheel_speed_rl_radps"], sol["wheel_speed_rr_radps"])
     transfer = sol["diff_rear_transfer_Nm"]
     assert np.max(np.abs(transfer)) > 50.0
@@ -133,7 +133,7 @@ def test_front_drive_loads_the_front_axle_rear_drive_the_rear_at_the_same_torque
 
 def test_four_motors_vector_on_both_axles():
     sol = Simulation(load_vehicle("fsae-ev-awd"), "side-slip-pid", "step-0.1").solve()
-    assert sol.stable and abs(sol.final()["beta"]) < 2e-3
+    assert sol.stable and abs(sol.final()["side_slip_rad"]) < 2e-3
     steady = sol.t > 4.0
     front = np.mean((sol["torque_fr_Nm"] - sol["torque_fl_Nm"])[steady])
     rear = np.mean((sol["torque_rr_Nm"] - sol["torque_rl_Nm"])[steady])

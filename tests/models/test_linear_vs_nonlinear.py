@@ -24,8 +24,8 @@ DELTA = 0.005
 def _gains(vehicle):
     sol = simulate(vehicle, "equal-torque", step(DELTA, speed_mps=15.0, duration_s=8.0))
     f = sol.final()
-    assert abs(f["vx"] - 15.0) < 1e-3
-    return f["beta"] / DELTA, f["yaw_rate"] / DELTA
+    assert abs(f["vx_mps"] - 15.0) < 1e-3
+    return f["side_slip_rad"] / DELTA, f["yaw_rate_radps"] / DELTA
 
 
 def test_full_model_within_3_percent_of_linear(fsae):
@@ -76,4 +76,4 @@ def test_yaw_rate_gain_with_rolling_resistance_under_load_transfer(fsae, speed_m
     0.06 % and 0.44 % (the rest at 25 m/s is not yet accounted for)."""
     lin = LinearModel.from_vehicle(fsae, speed_mps)
     f = simulate(fsae, "equal-torque", step(DELTA, speed_mps=speed_mps, duration_s=8.0)).final()
-    assert f["yaw_rate"] / DELTA == pytest.approx(lin.yaw_rate_per_delta, rel=rel)
+    assert f["yaw_rate_radps"] / DELTA == pytest.approx(lin.yaw_rate_per_delta, rel=rel)

@@ -54,7 +54,7 @@ def test_halving_the_step_changes_side_slip_by_less_than_1e_4(fsae, method):
     coarse = _solve(fsae, sc, max_step_s=1e-3, method=method)
     fine = _solve(fsae, sc, max_step_s=5e-4, method=method)
     assert coarse.meta["compiled"] and fine.meta["compiled"]
-    assert fine.rk4_steps >= 2 * coarse.rk4_steps - 10
+    assert fine.rk_steps >= 2 * coarse.rk_steps - 10
     diff = np.max(np.abs(fine["side_slip_rad"] - coarse["side_slip_rad"]))
     assert diff < 1e-4
     assert np.max(np.abs(coarse["side_slip_rad"])) > 1e-3  # the trace is not trivially zero
@@ -156,6 +156,6 @@ def test_integrator_refuses_below_its_valid_speed(fsae):
 def test_substeps_grow_at_low_speed(fsae):
     fast = _solve(fsae, step(0.0, speed_mps=15.0, duration_s=0.5))
     slow = _solve(fsae, step(0.0, speed_mps=3.0, duration_s=0.5))
-    assert fast.rk4_steps == 500  # one step per 1-ms sample at 15 m/s
-    assert slow.rk4_steps > 2 * 500  # the stiff wheel modes force sub-steps
+    assert fast.rk_steps == 500  # one step per 1-ms sample at 15 m/s
+    assert slow.rk_steps > 2 * 500  # the stiff wheel modes force sub-steps
     assert slow.stable

@@ -20,9 +20,9 @@ def test_json_matches_the_api():
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     fx, fy, mz = MagicFormula.from_tir(shipped_tyre_path("FSAE_Defaults.tir")).steady_state(1000.0, 0.1, 0.07, 0.01, 12.0)
-    assert (data["fx"], data["fy"], data["mz"]) == (fx, fy, mz)
-    assert data["fz"] == 1000.0 and data["kappa"] == 0.1 and data["alpha"] == 0.07
-    assert data["gamma"] == 0.01 and data["vx"] == 12.0 and data["pressure"] == 85000.0
+    assert (data["fx_N"], data["fy_N"], data["mz_Nm"]) == (fx, fy, mz)
+    assert data["fz_N"] == 1000.0 and data["kappa"] == 0.1 and data["alpha_rad"] == 0.07
+    assert data["gamma_rad"] == 0.01 and data["vx_mps"] == 12.0 and data["pressure_Pa"] == 85000.0
 
 
 def test_json_with_scaling_and_pressure():
@@ -32,7 +32,7 @@ def test_json_with_scaling_and_pressure():
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     m = MagicFormula.from_tir(shipped_tyre_path("MagicFormula61_Parameters.tir"), LMUX=0.6, LMUY=0.7)
-    assert (data["fx"], data["fy"], data["mz"]) == m.steady_state(5000.0, -0.05, -0.03, pressure=230000.0)
+    assert (data["fx_N"], data["fy_N"], data["mz_Nm"]) == m.steady_state(5000.0, -0.05, -0.03, pressure=230000.0)
     assert data["lmux"] == 0.6 and data["lmuy"] == 0.7
 
 

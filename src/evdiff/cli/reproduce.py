@@ -37,7 +37,7 @@ def _summary(console, result) -> None:
                 ratio = row[f"{m}_ratio"]
                 cells.append(f"{row[m]:.5f}" + ("" if ratio != ratio else f" ({ratio:.2f}x)"))
         for _, row in group.iterrows():
-            cells.append("yes" if row["stable"] else f"[red]no, {row['t_loss']:.3f} s[/red]")
+            cells.append("yes" if row["stable"] else f"[red]no, {row['t_loss_s']:.3f} s[/red]")
         table.add_row(*cells)
     console.print(table)
     claims = Table(title="claims of docs/metrics.md section 6")

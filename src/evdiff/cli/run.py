@@ -184,15 +184,15 @@ def _print_table(result: dict) -> None:
         ("e_beta (rad)", num(m["e_beta"], ".5f")),
         ("e_r (rad/s)", num(m["e_r"], ".5f")),
         ("stable", "yes" if m["stable"] else f"no: {m['cause']}"),
-        ("t_loss (s)", "-" if m["stable"] else f"{m['t_loss']:.3f}"),
+        ("t_loss (s)", "-" if m["t_loss_s"] is None else f"{m['t_loss_s']:.3f}"),
         ("peak |beta| (rad)", num(m["peak_abs_beta"], ".4f")),
         ("peak inner slip ratio", num(m["peak_inner_slip_ratio"], "+.4f")),
         ("peak |T_R - T_L| (N m)", f"{m['peak_abs_torque_difference']:.1f}"),
-        ("final t (s)", f"{f['t']:.3f}"),
-        ("final beta (rad)", f"{f['beta']:+.5f}"),
-        ("final yaw rate (rad/s)", f"{f['yaw_rate']:+.4f}"),
-        ("final r* (rad/s)", f"{f['yaw_rate_target']:+.4f}"),
-        ("final vx (m/s)", f"{f['vx']:.3f}"),
+        ("final t (s)", f"{f['time_s']:.3f}"),
+        ("final beta (rad)", f"{f['side_slip_rad']:+.5f}"),
+        ("final yaw rate (rad/s)", f"{f['yaw_rate_radps']:+.4f}"),
+        ("final r* (rad/s)", f"{f['yaw_rate_target_radps']:+.4f}"),
+        ("final vx (m/s)", f"{f['vx_mps']:.3f}"),
     ]
     for k, v in rows:
         table.add_row(k, v)

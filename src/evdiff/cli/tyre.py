@@ -47,7 +47,7 @@ def tyre(
         typer.Option("--plot", help="Draw Fx(kappa) and Fy(alpha) at 0.5/1/1.5 FNOMIN into a PNG."),
     ] = None,
 ) -> None:
-    """Steady-state Magic Formula forces Fx, Fy (N) and aligning moment Mz (N m)."""
+    """Steady-state Magic Formula forces Fx, Fy (N) and aligning moment Mz (N m); with --json the keys carry their unit (fx_N, alpha_rad, ...)."""
     from evdiff.parameters.tyres import resolve_tyre_path
     from evdiff.tyre import MagicFormula
 
@@ -91,17 +91,17 @@ def tyre(
 
     result = {
         "file": str(model.source),
-        "fz": load,
-        "kappa": kappa,
-        "alpha": alpha,
-        "gamma": gamma,
-        "vx": vx,
-        "pressure": pres,
-        "lmux": model.coefficient("LMUX"),
+        "fz_N": load,
+        "kappa": kappa,  # a slip ratio, dimensionless
+        "alpha_rad": alpha,
+        "gamma_rad": gamma,
+        "vx_mps": vx,
+        "pressure_Pa": pres,
+        "lmux": model.coefficient("LMUX"),  # scaling factors, dimensionless
         "lmuy": model.coefficient("LMUY"),
-        "fx": fx,
-        "fy": fy,
-        "mz": mz,
+        "fx_N": fx,
+        "fy_N": fy,
+        "mz_Nm": mz,
     }
     if as_json:
         print_json(result)

@@ -117,7 +117,7 @@ def _diverges(scenario, controller):
         row = recs[(scenario, controller)]
         nums = {"stable": bool(row["stable"]), "cause": row["cause"]}
         if not row["stable"]:
-            nums["t_loss s"] = float(row["t_loss"])
+            nums["t_loss s"] = float(row["t_loss_s"])
         nums["peak abs beta rad"] = float(row["peak_abs_beta"])
         nums["peak rear friction use"] = float(row["peak_friction_use_rear"])
         return not row["stable"], nums

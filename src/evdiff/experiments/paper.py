@@ -36,7 +36,7 @@ SCENARIO_LABELS = {
 }
 """How tables and figures name the tests."""
 
-TABLE2_COLUMNS = ("scenario", "controller", "e_beta", "e_r", "stable", "t_loss")
+TABLE2_COLUMNS = ("scenario", "controller", "e_beta", "e_r", "stable", "t_loss_s")
 """The analogue of the paper's Table 2: the E34-E36 errors, plus whether the run kept its
 stability and when it lost it (the paper's lost runs are only described in words)."""
 

@@ -223,7 +223,7 @@ def table2_side_by_side(cars) -> str:
                     cells.append(f"{v:.5f}" + ("" if ref is None else f" ({v / ref:.2f}x)"))
             for r in cars:
                 row = r.runs[(sc, ctrl)].row
-                cells.append("yes" if row["stable"] else f"no, {row['t_loss']:.3f} s")
+                cells.append("yes" if row["stable"] else f"no, {row['t_loss_s']:.3f} s")
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -561,7 +561,7 @@ def _lost_paragraph(lost, sens, fz_rear, demand, who="this car") -> list[str]:
     for label, r in lost:
         lines.append(
             f"| {label} | {r['scenario']} | {r['controller']} | {r['cause']} | "
-            f"{r['t_loss'] - r['window_start_s']:.2f} | {r['inner_fz_end_ratio']:.2f} | "
+            f"{r['t_loss_s'] - r['window_start_s']:.2f} | {r['inner_fz_end_ratio']:.2f} | "
             f"{r['inner_slip_ratio_end']:+.2f} | {r['inner_torque_end_Nm']:+.0f} | "
             f"{r['inner_traction_limit_end_Nm']:.0f} | {r['peak_friction_use_rear']:.2f} |")
     lines.append("")
@@ -627,7 +627,7 @@ def estimated_table(runs, estimated) -> list[str]:
              "|---|---|---|---|---|---|---|"]
     for row in estimated:
         true = runs[(row["scenario"], controller)].row
-        stable = "yes" if row["stable"] else f"no: {row['cause']} at {row['t_loss']:.2f} s"
+        stable = "yes" if row["stable"] else f"no: {row['cause']} at {row['t_loss_s']:.2f} s"
         lines.append(f"| {row['scenario']} | {true['e_beta']:.5f} | {row['e_beta']:.5f} | {true['e_r']:.4f} | "
                      f"{row['e_r']:.4f} | {row['beta_estimate_rms_error_rad']:.4f} / "
                      f"{row['beta_estimate_peak_error_rad']:.4f} | {stable} |")
@@ -720,7 +720,7 @@ def write_report(path, *, cars, paper_claims, wall_time_s) -> Path:
         "e_beta = mean |beta| and e_r = mean |r* - r| over the metric window (the 5 s after a step, the 6 s of "
         "a sine), r* = vx delta / l. The paper's Table 2 lists the 0.1 rad step and the 0.1 sine; beside each of "
         "its numbers stands each car's, with the ratio car / paper. "
-        "A lost run (stable = no) is averaged over the part it lived; t_loss is measured from t = 0 "
+        "A lost run (stable = no) is averaged over the part it lived; t_loss_s is measured from t = 0 "
         "(the steer starts at 1 s). The same table is in `table2.csv`, all metrics in `<car>/runs.csv`.",
         "",
     ]

@@ -12,7 +12,7 @@ evdiff imports this module but the command line.
 
 - ``REPORT.md``: the results of all cars beside the paper's, explained; then the parameters;
 - ``table2.csv`` / ``table2.md``: vehicle, scenario, controller, e_beta, e_r with the paper's
-  value and the ratio evdiff / paper beside each, stable, t_loss;
+  value and the ratio evdiff / paper beside each, stable, t_loss_s (empty for a stable run);
 - ``paper_claims.json``: each claim decided on the paper's own Table 2 (null: it does not
   suffice);
 

@@ -182,7 +182,7 @@ def estimated_runs(vehicle, progress: Progress | None = None) -> list[dict]:
     for sc in SCENARIOS:
         sol = Simulation(vehicle, controller, load_scenario(sc), sensors=sensors, estimator=estimator).solve()
         m = sol.metrics()
-        rows.append({"scenario": sc, "stable": sol.stable, "cause": sol.cause, "t_loss": m["t_loss"],
+        rows.append({"scenario": sc, "stable": sol.stable, "cause": sol.cause, "t_loss_s": m["t_loss_s"],
                      "e_beta": m["e_beta"], "e_r": m["e_r"],
                      "beta_estimate_rms_error_rad": m["side_slip_estimate_rms_error_rad"],
                      "beta_estimate_peak_error_rad": m["side_slip_estimate_peak_error_rad"]})
@@ -207,11 +207,11 @@ def table2_frame(runs: dict):
 
 
 def table2_markdown(df) -> str:
-    """Markdown of :func:`table2_frame` (rad, rad/s; t_loss '-' for a stable run)."""
+    """Markdown of :func:`table2_frame` (rad, rad/s; t_loss_s '-' for a stable run)."""
     lines = ["| scenario | controller | e_beta (rad) | e_r (rad/s) | stable | t_loss (s) |",
              "|---|---|---:|---:|:---:|---:|"]
     for row in df.itertuples(index=False):
-        t_loss = "-" if row.stable else f"{row.t_loss:.3f}"
+        t_loss = "-" if row.stable else f"{row.t_loss_s:.3f}"
         lines.append(f"| {row.scenario} | {row.controller} | {row.e_beta:.5f} | {row.e_r:.5f} | "
                      f"{'yes' if row.stable else 'no'} | {t_loss} |")
     return "\n".join(lines) + "\n"

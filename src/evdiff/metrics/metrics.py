@@ -52,7 +52,7 @@ METRICS: tuple[Metric, ...] = (
     Metric("window_complete", "bool", "-", "the run lived to the end of the window"),
     Metric("stable", "bool", "-", "the run never lost stability"),
     Metric("cause", "string", "-", "how the run ended ('stable', 'spin', 'wheel lock', ...)"),
-    Metric("t_loss", "float", "s", "when stability was lost, -1 if never"),
+    Metric("t_loss_s", "float", "s", "when stability was lost; none for a stable run"),
     Metric("peak_abs_beta", "float", "rad", "largest |beta| in the window"),
     Metric("peak_abs_yaw_rate_error", "float", "rad/s", "largest |r* - r| in the window"),
     Metric("peak_inner_slip_ratio", "float", "-", "inner driven wheel's slip ratio of largest size in the window"),
@@ -80,7 +80,7 @@ def _trapz(y, x):
 def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
     """Metrics of a :class:`~evdiff.solution.Solution` (the keys of :data:`METRICS`, in
     order); all values finite floats, bools or text, and None for the window's metrics
-    when the window holds fewer than two samples and for the energy columns when the run's
+    when the window holds fewer than two samples, for ``t_loss_s`` of a stable run and for the energy columns when the run's
     vehicle is not known (:func:`_energy_columns`)."""
     t = sol.t
     if window is None:
@@ -104,7 +104,7 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
         "window_complete": bool(len(tw) > 0 and tw[-1] >= t1 - 1.5 * _dt(t)),
         "stable": bool(sol.stable),
         "cause": sol.cause,
-        "t_loss": float(sol.t_loss_s) if sol.t_loss_s is not None else -1.0,
+        "t_loss_s": float(sol.t_loss_s) if sol.t_loss_s is not None else None,
         "peak_abs_beta": float(np.max(np.abs(beta[sel]))) if lived else None,
         "peak_abs_yaw_rate_error": float(np.max(np.abs(r_err[sel]))) if lived else None,
         "peak_inner_slip_ratio": float(kin[sel][i_peak]) if lived else None,

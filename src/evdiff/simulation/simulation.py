@@ -254,7 +254,7 @@ class Simulation:
         return Solution(
             log=ws.rows, columns=self.logged, fixed=fixed, wheelbase_m=self.vehicle.wheelbase_m, cause=cause,
             t_loss_s=None if cause in NORMAL_ENDS else float(ws.status[ST_T_LOSS]), controller=self.controller_name,
-            scenario=self.scenario, vehicle_name=self.vehicle.name, rk4_steps=int(ws.status[ST_STEPS]),
+            scenario=self.scenario, vehicle_name=self.vehicle.name, rk_steps=int(ws.status[ST_STEPS]),
             wall_time_s=wall_time_s,
             motors=self.vehicle.powertrain.motor_names, driven=self.vehicle.powertrain.driven_wheels(),
             meta={"sample_time_s": self.ts, "max_step_s": self.h_max, "compiled": self.compiled,

@@ -45,7 +45,8 @@ class Solution:
     ``"stopped"``, and is stable). ``motors`` are the car's motors (their torque and power
     signals are listed; the other slots' are not), ``driven`` its driven wheels. ``log``
     has one column per name of ``columns`` (rows of :data:`~evdiff.models.layout.LOG`);
-    ``fixed`` are the signals the run held at one value (not logged).
+    ``fixed`` are the signals the run held at one value (not logged). ``rk_steps`` counts
+    the integrator's Runge-Kutta steps (of the run's ``meta['method']``, rk2 or rk4).
     """
 
     log: np.ndarray
@@ -57,7 +58,7 @@ class Solution:
     controller: str = ""
     scenario: object = None
     vehicle_name: str = ""
-    rk4_steps: int = 0
+    rk_steps: int = 0
     wall_time_s: float = 0.0
     motors: tuple = ("rr", "rl")
     driven: tuple = ("rr", "rl")
@@ -65,6 +66,14 @@ class Solution:
 
     def __post_init__(self):
         self._column = {n: i for i, n in enumerate(self.columns)}
+
+    def __repr__(self) -> str:
+        """Short: what ran, how it ended and how long; never the log itself."""
+        scenario = getattr(self.scenario, "name", None)
+        end = "stable" if self.stable else f"lost stability: {self.cause} at {self.t_loss_s:.3f} s"
+        duration = float(self.t[-1] - self.t[0]) if len(self) else 0.0
+        return (f"Solution({len(self)} x {len(self.columns)} log, vehicle={self.vehicle_name!r}, "
+                f"controller={self.controller!r}, scenario={scenario!r}, {end}, duration {duration:.3f} s)")
 
     @property
     def stable(self) -> bool:
@@ -140,12 +149,11 @@ class Solution:
         return self["time_s"]
 
     def final(self) -> dict:
-        """The last logged values of the main signals."""
+        """The last logged values of the main signals, keyed by signal name (the names
+        ``sol[...]`` takes: ``side_slip_rad``, ``yaw_rate_radps``, ...)."""
         keys = ("time_s", "side_slip_rad", "yaw_rate_radps", "yaw_rate_target_radps", "vx_mps", "vy_mps",
                 "roll_rad", *(f"torque_{m}_Nm" for m in self.motors), *(f"slip_ratio_{w}" for w in self.driven))
-        short = {"side_slip_rad": "beta", "yaw_rate_radps": "yaw_rate", "yaw_rate_target_radps": "yaw_rate_target",
-                 "vx_mps": "vx", "vy_mps": "vy", "roll_rad": "roll", "time_s": "t"}
-        return {short.get(k, k): float(self[k][-1]) for k in keys} if len(self) else {}
+        return {k: float(self[k][-1]) for k in keys} if len(self) else {}
 
     def metrics(self) -> dict:
         from evdiff.metrics import compute_metrics

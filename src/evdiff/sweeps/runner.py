@@ -82,7 +82,7 @@ def run_one(context: dict, run: dict) -> dict:
     try:
         sol = build_simulation(context, run).solve()
         row.update(compute_metrics(sol))
-        row["rk_steps"] = int(sol.rk4_steps)
+        row["rk_steps"] = int(sol.rk_steps)
         row["error"] = None
     except Exception as exc:  # noqa: BLE001 - recorded, by design
         msg = str(exc).strip() or repr(exc)
