@@ -117,17 +117,32 @@ def _revalidate(scenario, changes: dict, origin: str):
     return scenario_from_dict({**scenario.model_dump(), **changes}, origin=origin)
 
 
-def build_controller(name: str, settings: dict, vehicle):
-    """A built-in controller with --set overrides, checked against ``vehicle`` now (so a
-    bad setting is reported as input, before the run)."""
-    from evdiff.controllers import make_controller
+def build_controller(name: str, settings: dict, vehicle, allow_import: bool = False):
+    """The controller ``name`` gives (:func:`evdiff.controllers.registry.resolve`: a
+    registered name, or ``package.module:Class`` with ``allow_import``) with the --set
+    overrides; a built-in one is checked against ``vehicle`` now (so a bad setting is
+    reported as input, before the run), a user's class is made with the settings as its
+    keyword arguments."""
+    from evdiff.controllers.base import BuiltinController
+    from evdiff.controllers.registry import resolve
 
     settings = {k.removeprefix("controllers."): v for k, v in settings.items()}
     sample_time = settings.pop("sample_time_s", None)
     try:
-        controller = make_controller(name, **settings)
+        cls = resolve(name, allow_import=allow_import)
+    except ValueError as exc:
+        raise RunOptionError(f"--controller {name}: {exc}") from None
+    if not issubclass(cls, BuiltinController):
+        try:
+            controller = cls(**settings)
+        except Exception as exc:  # noqa: BLE001 - a user's class: any error of its constructor is input
+            raise RunOptionError(f"--controller {name}: cannot make it with the --set values "
+                                 f"({type(exc).__name__}: {exc})") from None
+        return controller, _sample_time(sample_time)
+    try:
+        controller = cls(**settings)
         resolved = controller.settings(vehicle)
-        defaults = make_controller(name).settings(vehicle)
+        defaults = cls().settings(vehicle)
         for key, value in resolved.items():
             if value is not defaults[key]:
                 _check_setting_type(key, value, defaults[key])
@@ -136,11 +151,15 @@ def build_controller(name: str, settings: dict, vehicle):
         raise
     except (ValueError, TypeError) as exc:
         raise RunOptionError(str(exc)) from None
+    return controller, _sample_time(sample_time)
+
+
+def _sample_time(sample_time):
     if sample_time is not None:
         if not isinstance(sample_time, (int, float)) or isinstance(sample_time, bool) or not sample_time > 0:
             raise RunOptionError(f"--set sample_time_s: must be a positive number of seconds, got {sample_time!r}")
         sample_time = float(sample_time)
-    return controller, sample_time
+    return sample_time
 
 
 def _check_setting_type(key: str, value, default) -> None:

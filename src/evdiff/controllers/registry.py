@@ -1,4 +1,12 @@
-"""The built-in controllers by name. Adding one is its module and a line here.
+"""The built-in controllers by name, and the one resolver of a controller name
+(:func:`resolve`) that ``evdiff run``, ``evdiff maneuver``, sweeps and stability maps use.
+Adding a built-in one is its module and a line here.
+
+A name is a registered controller (``side-slip-pid``) or a user's class given as
+``"package.module:Class"``; the second imports that module, which runs its code, so it is
+refused unless the caller opts in (``allow_import=True``; ``--allow-import`` on the
+command line). The imported object must be a controller: a class with ``reset`` and
+``step`` methods.
 
 A third party (or a test) adds a controller at run time with :func:`register`; its
 settings sections join the vehicle file's ``controllers`` section from then on (a section
@@ -15,6 +23,12 @@ from evdiff.controllers.lqr import LQR
 from evdiff.controllers.mpc import MPC
 from evdiff.controllers.side_slip_pid import SideSlipPID
 from evdiff.controllers.yaw_rate import YawRatePIController, YawRateSMCController
+from evdiff.errors import EvdiffInputError
+
+
+class ControllerNameError(EvdiffInputError, ValueError):
+    """A controller name that names no controller, or an import that was not allowed or
+    failed (a ValueError too, as the registry's lookups always raised)."""
 
 _REGISTRY: dict[str, type[BuiltinController]] = {
     EqualTorque.name: EqualTorque,
@@ -47,10 +61,45 @@ def names() -> list[str]:
 
 
 def controller_class(name: str) -> type[BuiltinController]:
+    """The registered class of ``name`` (no imports: see :func:`resolve`)."""
     try:
         return _REGISTRY[name]
     except KeyError:
-        raise ValueError(f"unknown controller '{name}' (built-in: {', '.join(_REGISTRY)})") from None
+        raise ControllerNameError(f"unknown controller '{name}' (built-in: {', '.join(_REGISTRY)}; or give a "
+                                  "Python class as 'package.module:Class')") from None
+
+
+def import_controller(name: str) -> type:
+    """The class ``"package.module:Class"`` names, checked to be a controller (a class with
+    ``reset`` and ``step``); a :class:`ControllerNameError` says what is wrong. This imports
+    the module: callers decide whether that is allowed (:func:`resolve`)."""
+    import importlib
+
+    mod, _, attr = name.partition(":")
+    if not mod or not attr:
+        raise ControllerNameError(f"'{name}' is not of the form 'package.module:Class'")
+    try:
+        obj = importlib.import_module(mod)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+    except (ImportError, AttributeError) as exc:
+        raise ControllerNameError(f"cannot import '{name}': {type(exc).__name__}: {exc}") from None
+    if not (isinstance(obj, type) and callable(getattr(obj, "reset", None)) and callable(getattr(obj, "step", None))):
+        raise ControllerNameError(f"'{name}' is not a controller: a controller is a class with 'reset' and 'step' "
+                                  "methods")
+    return obj
+
+
+def resolve(name: str, allow_import: bool = False) -> type:
+    """The controller class a name gives: a registered name, or ``"package.module:Class"``
+    (imported only with ``allow_import``; without it the error says how to allow it)."""
+    if ":" not in name:
+        return controller_class(name)
+    if not allow_import:
+        raise ControllerNameError(f"controller '{name}' would import and run the Python module "
+                                  f"'{name.partition(':')[0]}': allow it with --allow-import (allow_import=True "
+                                  "in Python)")
+    return import_controller(name)
 
 
 def make_controller(name: str, **overrides) -> BuiltinController:

@@ -196,8 +196,12 @@ class Solution:
             raise ValueError(f"{path}: choose a .csv or .parquet file")
         return path
 
-    def plot(self, path: str | Path | None = None, signals=None):
-        """Side slip, yaw rate against r*, inner-wheel slip and force, wheel speeds."""
-        from evdiff.solution.plotting import plot_solution
+    def plot(self, path: str | Path | None = None, signals=None, ax=None, others=(), labels=None):
+        """Steer input, side slip, yaw rate against r*, each motor's torque, the inner
+        driven wheel's slip and the driven wheels' speeds (or the named ``signals``), with
+        the loss of stability marked; ``others``: more solutions to overlay; ``ax``: an
+        Axes or one per panel to draw into; ``path``: save as .png, .pdf or .svg. Leaves
+        matplotlib's backend alone. See :func:`evdiff.solution.plotting.plot_solutions`."""
+        from evdiff.solution.plotting import plot_solutions
 
-        return plot_solution(self, path=path, signals=signals)
+        return plot_solutions([self, *others], path=path, signals=signals, ax=ax, labels=labels)

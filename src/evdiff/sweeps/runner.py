@@ -41,13 +41,11 @@ def _base_vehicle(context: dict):
 
 
 def _make_controller(name: str, settings: dict):
-    if ":" in name:  # a user's class, "package.module:Class" (the spec was resolved with allow_import)
-        from evdiff.sweeps.spec import import_controller
+    """The run's controller. A run's name was checked (and an import allowed) when its spec
+    was resolved, so the resolver may import here."""
+    from evdiff.controllers.registry import resolve
 
-        return import_controller(name)(**settings)
-    from evdiff.controllers.registry import make_controller
-
-    return make_controller(name, **settings)
+    return resolve(name, allow_import=True)(**settings)
 
 
 def build_simulation(context: dict, run: dict):

@@ -259,22 +259,11 @@ def resolve_spec(data, origin: str = "<sweep spec>", root=None, allow_import: bo
 
 
 def import_controller(name: str):
-    """The class ``"package.module:Class"`` names, checked to be a controller (a class with
-    ``reset`` and ``step``); a ValueError says what is wrong."""
-    import importlib
+    """The class ``"package.module:Class"`` names (:func:`evdiff.controllers.registry.import_controller`,
+    the one resolver; a ValueError says what is wrong)."""
+    from evdiff.controllers.registry import import_controller as _import
 
-    mod, _, attr = name.partition(":")
-    if not mod or not attr:
-        raise ValueError(f"'{name}' is not of the form 'package.module:Class'")
-    try:
-        obj = importlib.import_module(mod)
-        for part in attr.split("."):
-            obj = getattr(obj, part)
-    except (ImportError, AttributeError) as exc:
-        raise ValueError(f"cannot import '{name}': {type(exc).__name__}: {exc}") from None
-    if not (isinstance(obj, type) and callable(getattr(obj, "reset", None)) and callable(getattr(obj, "step", None))):
-        raise ValueError(f"'{name}' is not a controller: a controller is a class with 'reset' and 'step' methods")
-    return obj
+    return _import(name)
 
 
 def _kind(v) -> str:
@@ -319,7 +308,7 @@ class ResolvedSpec:
 
     def __init__(self, spec: SweepSpec, origin: str = "<sweep spec>", root=None, allow_import: bool = False,
                  max_runs: int = MAX_RUNS):
-        from evdiff.controllers.registry import names as controller_names
+        from evdiff.controllers.registry import resolve as resolve_controller
         from evdiff.parameters.vehicle import load_vehicle
         from evdiff.scenarios.scenario import Scenario, load_scenario
 
@@ -339,18 +328,10 @@ class ResolvedSpec:
 
         # controllers: built-in names or importable "module:Class" (with the caller's opt-in)
         for i, c in enumerate(spec.controllers):
-            if c not in controller_names() and ":" not in c:
-                fail(("controllers", i), f"unknown controller '{c}' (built-in: {', '.join(controller_names())}; "
-                                         f"or give a Python class as 'package.module:Class')")
-            if ":" in c:
-                if not allow_import:
-                    fail(("controllers", i), f"'{c}' would import and run the Python module "
-                                             f"'{c.partition(':')[0]}': allow it with --allow-import "
-                                             f"(allow_import=True in Python)")
-                try:
-                    import_controller(c)
-                except ValueError as exc:
-                    fail(("controllers", i), str(exc))
+            try:
+                resolve_controller(c, allow_import=allow_import)  # the one resolver (controllers.registry)
+            except ValueError as exc:
+                fail(("controllers", i), str(exc))
         if len(set(spec.controllers)) != len(spec.controllers):
             fail(("controllers",), "a controller is listed twice")
 
