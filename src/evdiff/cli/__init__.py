@@ -4,6 +4,7 @@ registers itself on :data:`app`; this module only assembles them."""
 from __future__ import annotations
 
 import importlib
+import inspect
 
 import typer
 
@@ -29,7 +30,38 @@ def _register() -> None:
                 raise
 
 
+def _version(value: bool) -> None:
+    if value:
+        from evdiff import __version__
+
+        typer.echo(f"evdiff {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="Print evdiff's version and exit."),
+) -> None:
+    """Simulate and compare electronic differentials on an electric race car."""
+
+
+def _one_line_paragraphs(text: str | None) -> str | None:
+    """A docstring's paragraphs each on one line (rich wraps them to the terminal; a
+    source line break in the middle of a sentence would show as one)."""
+    if not text:
+        return text
+    paragraphs = inspect.cleandoc(text).split("\n\n")
+    return "\n\n".join(" ".join(line.strip() for line in p.splitlines()) for p in paragraphs)
+
+
+def _unwrap_help() -> None:
+    for info in app.registered_commands:
+        info.help = _one_line_paragraphs(info.help or inspect.getdoc(info.callback))
+
+
 _register()
+_unwrap_help()
 
 
 def main() -> None:

@@ -28,7 +28,8 @@ def maneuver_command(
     controller: str = typer.Option(
         "equal-torque", "--controller",
         help="equal-torque, ackermann, side-slip-pid, yaw-rate-pi, ..., or a mechanical baseline: open-differential, "
-             "locked-differential, limited-slip-differential (equal torque on the car with that differential)"),
+             "locked-differential, limited-slip-differential (equal torque on the car with that differential), or a "
+             "Python class package.module:Class (with --allow-import)"),
     speed: Optional[float] = typer.Option(None, "--speed", help="test or entry speed, m/s"),
     ay: Optional[float] = typer.Option(None, "--ay", help="reference lateral acceleration, m/s^2"),
     method: Optional[str] = typer.Option(None, "--method", help="iso4138: constant-radius or constant-speed"),
@@ -53,10 +54,11 @@ def maneuver_command(
     sensors: Optional[str] = typer.Option(None, "--sensors", help="the controller's sensors: ideal, automotive or a YAML file"),
     estimator: Optional[str] = typer.Option(None, "--estimator", help="side-slip and speed estimator: kinematic, linear-kf, ekf, blend"),
     out: Optional[Path] = typer.Option(None, "--out", help="folder for result.json and the figure ('all': the league table)"),
+    allow_import: bool = typer.Option(
+        False, "--allow-import", help="let --controller package.module:Class import its module (this runs its code)"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
 ) -> None:
-    """Run a standard test manoeuvre (ISO 7401, ISO 4138, ISO 3888, sine with dwell, split
-    grip) and report its characteristic values; ``list`` names them all."""
+    """Run a standard test manoeuvre (ISO 7401, ISO 4138, ISO 3888, sine with dwell, split grip) and report its characteristic values; 'list' names them all."""
     from evdiff.maneuvers import registry
     from evdiff.parameters.baselines import resolve
     from evdiff.parameters.vehicle import load_vehicle
@@ -77,7 +79,7 @@ def maneuver_command(
             _league(vehicle, controllers, executor, workers, scheduler, out, as_json,
                     any(v is not None for v in (speed, ay, method, radius, find_max_speed, mu_left, mu_right,
                                                 sensors, estimator))
-                    or bool(options or settings or vehicle_settings), sensing)
+                    or bool(options or settings or vehicle_settings), sensing, allow_import)
             return
         if controllers is not None or workers is not None or scheduler is not None or sensing is not None:
             raise registry.ManeuverError(
@@ -93,15 +95,8 @@ def maneuver_command(
         if changes:
             car = car.replace(**changes)
         car, controller = resolve(car, controller)  # a mechanical baseline: its car, equal torque
-        if ":" in controller:  # a user's class, "package.module:Class" (as in sweeps)
-            from evdiff.sweeps.runner import _make_controller
-
-            try:
-                ctrl = _make_controller(controller, _parse_assignments(settings, "--set"))
-            except (ImportError, AttributeError) as exc:
-                raise registry.ManeuverError(f"--controller {controller}: cannot load it ({exc})") from None
-        else:
-            ctrl, _ = build_controller(controller, _parse_assignments(settings, "--set"), car)
+        # the one resolver (controllers.registry.resolve): a name, or module:Class with --allow-import
+        ctrl, _ = build_controller(controller, _parse_assignments(settings, "--set"), car, allow_import=allow_import)
         if sensors is not None or estimator is not None:
             from evdiff.simulation.sensing import with_sensing
 
@@ -130,8 +125,11 @@ def maneuver_command(
         typer.echo(f"wrote {out / 'result.json'}, {out / f'{name}.png'}")
 
 
-def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, extra, sensing) -> None:
+def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, extra, sensing,
+            allow_import: bool = False) -> None:
+    from evdiff.controllers.registry import resolve as resolve_controller
     from evdiff.maneuvers import league, registry
+    from evdiff.parameters.baselines import is_baseline
 
     if extra:
         raise registry.ManeuverError("'evdiff maneuver all' runs every manoeuvre with its default options: "
@@ -139,6 +137,12 @@ def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, ex
     if out is None:
         raise registry.ManeuverError("'evdiff maneuver all' needs --out DIR (the league table and figures go there)")
     names = [c.strip() for c in (controllers or ",".join(league.DEFAULT_CONTROLLERS)).split(",") if c.strip()]
+    for c in names:  # every name before a worker starts; an import only with --allow-import
+        if not is_baseline(c):
+            try:
+                resolve_controller(c, allow_import=allow_import)
+            except ValueError as exc:
+                raise registry.ManeuverError(f"--controllers {c}: {exc}") from None
     cases = [z.strip() for z in (sensing or "truth").split(",") if z.strip()]
     rows = league.run_league(vehicle, names, out, executor=executor, workers=workers, scheduler=scheduler,
                              sensing=cases)

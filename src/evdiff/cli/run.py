@@ -48,11 +48,12 @@ def _check_number(value: float | None, option: str, *, positive: bool = True) ->
 
 
 def build_scenario(scenario: str, amplitude: float | None, frequency: float | None, speed: float | None,
-                   duration: float | None):
-    """The scenario of the options: 'step'/'sine' with --amplitude, or a built-in name or a
-    YAML file with the given fields replaced. --duration is the total simulated time; the
-    metric window then runs from the onset to its end."""
+                   duration: float | None, steer_csv: Path | None = None):
+    """The scenario of the options: 'step'/'sine' with --amplitude, a built-in name or a
+    YAML file with the given fields replaced, or the steer table of --steer-csv. --duration
+    is the total simulated time; the metric window then runs from the onset to its end."""
     from evdiff.scenarios import load_scenario, sine, step
+    from evdiff.scenarios import steer_csv as csv_scenario
 
     from evdiff.scenarios.scenario import MAX_DURATION_S, MAX_SPEED_MPS, MIN_SPEED_MPS
 
@@ -64,7 +65,11 @@ def build_scenario(scenario: str, amplitude: float | None, frequency: float | No
     if duration is not None and duration > MAX_DURATION_S:
         raise RunOptionError(f"--duration {duration:g}: must be at most {MAX_DURATION_S:g} s")
     _check_number(amplitude, "--amplitude", positive=False)
-    if scenario in ("step", "sine"):
+    if steer_csv is not None:
+        if amplitude is not None or frequency is not None:
+            raise RunOptionError("--amplitude and --frequency do not apply to --steer-csv (the file gives the steer)")
+        base = csv_scenario(steer_csv, **({} if speed is None else {"speed_mps": speed}))
+    elif scenario in ("step", "sine"):
         if amplitude is None:
             raise RunOptionError(
                 f"--scenario {scenario} needs --amplitude (front-wheel steer, rad), e.g. --amplitude 0.1")
@@ -224,10 +229,11 @@ def run(
     controller: str = typer.Option("side-slip-pid", "--controller",
                                    help="equal-torque, ackermann, side-slip-pid, yaw-rate-pi, yaw-rate-smc, lqr, mpc, "
                                         "or a mechanical baseline: open-differential, locked-differential, "
-                                        "limited-slip-differential (equal torque on the car with that differential)"),
-    scenario: str = typer.Option("step-0.1", "--scenario",
-                                 help="step or sine (with --amplitude), a built-in name (step-0.1, sine-0.13, ...) "
-                                      "or a scenario YAML file"),
+                                        "limited-slip-differential (equal torque on the car with that differential), or a Python class "
+                                        "package.module:Class (with --allow-import)"),
+    scenario: Optional[str] = typer.Option(
+        None, "--scenario", help="step or sine (with --amplitude), a built-in name (step-0.1, sine-0.13, ...) or a "
+                                 "scenario YAML file (default step-0.1)"),
     amplitude: Optional[float] = typer.Option(None, "--amplitude", help="front-wheel steer amplitude, rad"),
     frequency: Optional[float] = typer.Option(None, "--frequency",
                                               help="sine frequency, Hz (default 1/6: sin(pi t/3))"),
@@ -235,8 +241,12 @@ def run(
     duration: Optional[float] = typer.Option(
         None, "--duration", help="total simulated time, s; the metrics then cover the steer onset to the end "
                                  "(default: onset + 5 s for a step, + 6 s for a sine)"),
-    out: Optional[Path] = typer.Option(None, "--out", help="folder for solution.csv|parquet, metrics.json, run.png"),
+    steer_csv: Optional[Path] = typer.Option(
+        None, "--steer-csv", help="steer from a CSV file with the columns time_s and steer_rad (linear between the rows, "
+                                  "held after the last); replaces --scenario; the metrics start where the steer leaves 0"),
+    out: Optional[Path] = typer.Option(None, "--out", help="folder for solution.csv|parquet, metrics.json, run.png|pdf|svg"),
     fmt: str = typer.Option("csv", "--format", help="format of the solution file with --out: csv or parquet"),
+    figure_format: str = typer.Option("png", "--figure-format", help="format of the figure with --out: png, pdf or svg"),
     settings: Optional[List[str]] = typer.Option(
         None, "--set", help="controller setting KEY=VALUE, repeatable (e.g. side_slip.kp=0.5, sample_time_s=0.002)"),
     vehicle_settings: Optional[List[str]] = typer.Option(
@@ -247,10 +257,11 @@ def run(
     estimator: Optional[str] = typer.Option(
         None, "--estimator", help="side-slip and speed estimator the controller runs on: kinematic, linear-kf, "
                                   "ekf or blend (default: the true side slip and speed)"),
+    allow_import: bool = typer.Option(
+        False, "--allow-import", help="let --controller package.module:Class import its module (this runs its code)"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
 ) -> None:
-    """Simulate one electronic differential through one scenario and report the paper's
-    error metrics (E34-E36), stability and the final state."""
+    """Simulate one electronic differential through one scenario and report the paper's error metrics (E34-E36), stability and the final state."""
     from evdiff.parameters.baselines import resolve
     from evdiff.parameters.vehicle import load_vehicle
     from evdiff.simulation import Simulation
@@ -258,6 +269,13 @@ def run(
     with input_errors():
         if fmt not in ("csv", "parquet"):
             raise RunOptionError(f"--format must be csv or parquet, got {quote(fmt)}")
+        from evdiff.solution.plotting import FIGURE_FORMATS
+
+        if figure_format not in FIGURE_FORMATS:
+            raise RunOptionError(f"--figure-format must be {', '.join(FIGURE_FORMATS)}, got {quote(figure_format)}")
+        if steer_csv is not None and scenario is not None:
+            raise RunOptionError("give --scenario or --steer-csv, not both")
+        scenario = "step-0.1" if scenario is None else scenario
         if out is not None:
             check_output_folder(out)  # before anything runs
         car = load_vehicle(vehicle)
@@ -265,18 +283,19 @@ def run(
         if changes:
             car = car.replace(**changes)
         car, controller = resolve(car, controller)  # a mechanical baseline: its car, and equal torque
-        ctrl, sample_time = build_controller(controller, _parse_assignments(settings, "--set"), car)
-        sc = build_scenario(scenario, amplitude, frequency, speed, duration)
+        ctrl, sample_time = build_controller(controller, _parse_assignments(settings, "--set"), car,
+                                             allow_import=allow_import)
+        sc = build_scenario(scenario, amplitude, frequency, speed, duration, steer_csv)
         sol = Simulation(car, ctrl, sc, sample_time_s=sample_time, sensors=sensors, estimator=estimator).solve()
         result = run_result(sol, sc)
         if out is not None:
             out.mkdir(parents=True, exist_ok=True)
             sol.save(out / f"solution.{fmt}")
             (out / "metrics.json").write_text(json.dumps(result, indent=2))
-            sol.plot(out / "run.png")
+            sol.plot(out / f"run.{figure_format}")
     if as_json:
         print_json(result)
     else:
         _print_table(result)
         if out is not None:
-            typer.echo(f"wrote {out / f'solution.{fmt}'}, {out / 'metrics.json'}, {out / 'run.png'}")
+            typer.echo(f"wrote {out / f'solution.{fmt}'}, {out / 'metrics.json'}, {out / f'run.{figure_format}'}")

@@ -193,6 +193,88 @@ def sine(amplitude_rad: float, frequency_Hz: float = 1.0 / 6.0, speed_mps: float
                     frequency_Hz=frequency_Hz, speed_mps=speed_mps, onset_s=onset_s, **kw)
 
 
+def table(times_s, steer_rad, speed_mps: float = 15.0, onset_s: float | None = None, **kw) -> Scenario:
+    """A steer table: linear interpolation in (``times_s``, ``steer_rad``), held beyond its
+    ends. ``onset_s`` (the start of the metric window) defaults to the first time the steer
+    leaves zero, as a step's window starts at its onset (the table's first time if it never
+    does); the run lasts to the table's last time unless ``duration_s`` is given."""
+    origin = kw.pop("origin", "table()")
+    times = [float(t) for t in times_s]
+    steer = [float(d) for d in steer_rad]
+    if onset_s is None:
+        moved = [t for t, d in zip(times, steer) if d != 0.0]
+        # the interpolation leaves 0 at the point before the first non-zero one
+        i = times.index(moved[0]) if moved else 0
+        onset_s = times[max(i - 1, 0)] if moved else (times[0] if times else 0.0)
+    return scenario_from_dict({"name": kw.pop("name", "steer table"), "kind": "table", "times_s": times,
+                               "steer_rad": steer, "speed_mps": speed_mps, "onset_s": onset_s, **kw},
+                              origin=origin)
+
+
+STEER_CSV_COLUMNS = ("time_s", "steer_rad")
+"""The columns a steer CSV file must have (others are ignored)."""
+
+
+def read_steer_csv(path: str | Path) -> tuple[list[float], list[float]]:
+    """(times_s, steer_rad) of a CSV file with a header naming the columns ``time_s`` and
+    ``steer_rad`` (others ignored; lines starting with '#' are comments). Every value must
+    be a finite number, the times strictly increasing, at most 100 000 rows; a bad file is
+    one :class:`~evdiff.errors.ScenarioError` naming the file, its line and column."""
+    import csv
+
+    from evdiff._yamlfile import read_text
+    from evdiff.errors import quote
+
+    text = read_text(path, ScenarioError, "steer CSV file")
+    rows = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
+            if line.strip() and not line.lstrip().startswith("#")]
+    if not rows:
+        raise ScenarioError(f"{path}: empty; give a header 'time_s,steer_rad' and one row per time")
+    head_line, head = rows[0][0], [c.strip() for c in next(csv.reader([rows[0][1]]))]
+    missing = [c for c in STEER_CSV_COLUMNS if c not in head]
+    if missing:
+        raise ScenarioError(f"{path}, line {head_line}: no column {', '.join(map(repr, missing))} in the header "
+                            f"(give the columns {', '.join(STEER_CSV_COLUMNS)}; first columns found: "
+                            f"{quote(','.join(head[:4]))})")
+    cols = [head.index(c) for c in STEER_CSV_COLUMNS]
+    limit = 100_000
+    if len(rows) - 1 > limit:
+        raise ScenarioError(f"{path}: {len(rows) - 1} rows, more than a steer table takes ({limit})")
+    times, steer = [], []
+    for n, line in rows[1:]:
+        cells = next(csv.reader([line]))
+        values = []
+        for c, name in zip(cols, STEER_CSV_COLUMNS):
+            cell = cells[c].strip() if c < len(cells) else ""
+            try:
+                v = float(cell)
+            except ValueError:
+                v = float("nan")
+            if not np.isfinite(v):
+                raise ScenarioError(f"{path}, line {n}: column '{name}': {quote(cell)} is not a finite number")
+            values.append(v)
+        t, d = values
+        if times and t <= times[-1]:
+            raise ScenarioError(f"{path}, line {n}: column 'time_s': {t:g} s after {times[-1]:g} s; the times must "
+                                "be strictly increasing")
+        if not 0.0 <= t <= MAX_DURATION_S:
+            raise ScenarioError(f"{path}, line {n}: column 'time_s': {t:g} s is outside [0, {MAX_DURATION_S:g}] s")
+        if abs(d) >= 0.6:
+            raise ScenarioError(f"{path}, line {n}: column 'steer_rad': {d:g} rad is beyond any road-wheel steer "
+                                "angle (|delta| < 0.6 rad)")
+        times.append(t)
+        steer.append(d)
+    if len(times) < 2:
+        raise ScenarioError(f"{path}: {len(times)} data row(s); a steer table needs at least two times")
+    return times, steer
+
+
+def steer_csv(path: str | Path, speed_mps: float = 15.0, **kw) -> Scenario:
+    """The :func:`table` scenario of a steer CSV file (:func:`read_steer_csv`)."""
+    times, steer = read_steer_csv(path)
+    return table(times, steer, speed_mps=speed_mps, name=kw.pop("name", Path(path).name), origin=str(path), **kw)
+
+
 def builtin_names() -> list[str]:
     return sorted(p.stem for p in BUILTIN_DIR.glob("*.yaml"))
 
