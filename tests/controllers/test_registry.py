@@ -76,7 +76,7 @@ SCRIPT = textwrap.dedent('''
     python = Simulation(car, FromPython(), sc).solve()
     print(json.dumps({
         "compiled": compiled.meta["compiled"], "same_log": bool(np.array_equal(compiled.log, python.log)),
-        "yaw_rate": float(compiled["yaw_rate_radps"][-1]),
+        "yaw_rate_radps": float(compiled["yaw_rate_radps"][-1]),
         "dT": float(np.median(compiled["torque_rr_Nm"] - compiled["torque_rl_Nm"])),
         "section": car.controllers.bias.torque_difference_Nm,
     }))
@@ -91,7 +91,7 @@ def test_a_controller_in_its_own_module_runs_compiled_and_from_python(tmp_path):
     assert out["compiled"] and out["same_log"]
     assert out["section"] == 60.0  # the vehicle file took its section
     assert out["dT"] == pytest.approx(60.0, abs=1e-6)  # the bias it asked for
-    assert out["yaw_rate"] > 0.02  # more torque on the right yaws the car left
+    assert out["yaw_rate_radps"] > 0.02  # more torque on the right yaws the car left
 
 
 def test_unknown_controllers_are_refused_by_name():

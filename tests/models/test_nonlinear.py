@@ -140,7 +140,7 @@ def test_loss_of_stability_is_reported_not_raised():
     assert 1.0 < sol.t_loss_s < 6.0
     assert np.all(np.isfinite(sol.log))
     m = sol.metrics()
-    assert m["stable"] is False and m["t_loss"] == pytest.approx(sol.t_loss_s)
+    assert m["stable"] is False and m["t_loss_s"] == pytest.approx(sol.t_loss_s)
     assert all(np.isfinite(v) for v in m.values() if isinstance(v, float))
 
 
