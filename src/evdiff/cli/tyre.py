@@ -44,7 +44,7 @@ def tyre(
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON object.")] = False,
     plot: Annotated[
         Optional[Path],
-        typer.Option("--plot", help="Draw Fx(kappa) and Fy(alpha) at 0.5/1/1.5 FNOMIN into a PNG."),
+        typer.Option("--plot", help="Draw Fx(kappa) and Fy(alpha) at 0.5/1/1.5 FNOMIN into a .png, .pdf or .svg file."),
     ] = None,
 ) -> None:
     """Steady-state Magic Formula forces Fx, Fy (N) and aligning moment Mz (N m); with --json the keys carry their unit (fx_N, alpha_rad, ...)."""
@@ -65,6 +65,11 @@ def tyre(
             check_output_folder(plot.parent if str(plot.parent) else Path("."), "--plot")
             if plot.is_dir():
                 raise EvdiffInputError(f"--plot {plot}: is a folder; give a .png file name")
+            from evdiff.solution.plotting import FIGURE_FORMATS
+
+            if plot.suffix.lstrip(".").lower() not in FIGURE_FORMATS:
+                raise EvdiffInputError(f"--plot {plot}: give a file ending in "
+                                       f"{', '.join('.' + f for f in FIGURE_FORMATS)}")
         overrides = {}
         if lmux is not None:
             overrides["LMUX"] = lmux

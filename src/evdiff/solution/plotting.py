@@ -83,9 +83,7 @@ def plot_solutions(sols, path=None, signals=None, ax=None, labels=None):
     panel) or a sequence of Axes (one per panel) to draw into; default: a new figure.
     ``labels``: the legend's name of each solution. ``path``: save the figure there
     (.png, .pdf or .svg). Returns the figure."""
-    from evdiff.solution.solution import Solution
-
-    sols = [sols] if isinstance(sols, Solution) else list(sols)
+    sols = list(sols) if isinstance(sols, (list, tuple)) else [sols]
     if not sols:
         raise EvdiffInputError("plot: no solution given")
     if signals is not None:

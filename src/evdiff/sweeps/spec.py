@@ -258,14 +258,6 @@ def resolve_spec(data, origin: str = "<sweep spec>", root=None, allow_import: bo
     return ResolvedSpec(spec, origin=origin, root=root, allow_import=allow_import, max_runs=max_runs)
 
 
-def import_controller(name: str):
-    """The class ``"package.module:Class"`` names (:func:`evdiff.controllers.registry.import_controller`,
-    the one resolver; a ValueError says what is wrong)."""
-    from evdiff.controllers.registry import import_controller as _import
-
-    return _import(name)
-
-
 def _kind(v) -> str:
     if isinstance(v, bool):
         return "boolean"

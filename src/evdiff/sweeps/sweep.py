@@ -9,7 +9,7 @@ Columns of the results, one row per run:
   completed (``vehicle.chassis.mass_kg``, ``controller.side_slip.kp``,
   ``scenario.amplitude_rad``);
 - the metrics of :func:`evdiff.metrics.compute_metrics` (``e_beta``, ``e_r``, ``stable``,
-  ``cause``, ``t_loss``, peaks, energies, ...);
+  ``cause``, ``t_loss_s``, peaks, energies, ...);
 - ``rk_steps``, ``wall_time_s`` (the run's own time in its worker) and ``error``
   (``"Type: message"`` if the run raised, else null; such a run has ``stable`` False,
   ``cause`` 'error' and null metrics).
