@@ -164,7 +164,8 @@ def test_sensitivity_table(results, report):
     assert set(matrix) == {c.id for c in C.CLAIMS}
     assert all(len(v) == len(points) for v in matrix.values())
     runs = pd.read_csv(out / CAR / "sensitivity_runs.csv")
-    assert not runs.isna().any().any()
+    assert not runs.drop(columns="t_loss_s").isna().any().any()  # t_loss_s: empty for a stable run
+    assert (runs["t_loss_s"].isna() == runs["stable"]).all()
     assert len(runs) == 12 * len(points)
     for i, p in enumerate(points):
         recs = records_from_frame(runs[runs["point"] == p.label].drop(

@@ -48,7 +48,8 @@ def test_same_metrics_as_runs_made_one_by_one(tiny_spec, tmp_path, executor):
         expect = one_by_one(spec, run)
         assert set(METRIC_COLUMNS) == set(expect), "runner.METRIC_COLUMNS out of date with compute_metrics"
         for key, value in expect.items():
-            assert row[key] == value, (run["params"], key, row[key], value)
+            # a number that does not exist (t_loss_s of a stable run) is None, null in Parquet
+            assert row[key] == value or (value is None and pd.isna(row[key])), (run["params"], key, row[key], value)
         for key, value in run["params"].items():
             assert row[key] == value
         assert row["controller"] == run["controller"]
@@ -65,7 +66,7 @@ def test_a_sweep_over_the_controller_rate_matches_the_runs_made_one_by_one(tiny_
     assert sw.summary.chunks == 1 and df["error"].isna().all()
     for run, (_, row) in zip(sw.runs, df.iterrows()):
         for key, value in one_by_one(spec, run).items():
-            assert row[key] == value, (run["params"], key)
+            assert row[key] == value or (value is None and pd.isna(row[key])), (run["params"], key)
     # a slower controller holds its torques longer: the side slip differs
     assert df["e_beta"].nunique() == 3
 
