@@ -124,7 +124,7 @@ def bench_single(repeats: int) -> dict:
         out[name] = {"best_s": best, "median_s": med, "full_best_s": min(full[name]),
                      "full_median_s": statistics.median(full[name]), "rtf_best": DURATION_S / best,
                      "rtf_median": DURATION_S / med, "stable": sols[name].stable,
-                     "rk_steps": sols[name].rk4_steps, "rows": len(sols[name])}
+                     "rk_steps": sols[name].rk_steps, "rows": len(sols[name])}
     return out
 
 

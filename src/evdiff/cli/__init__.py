@@ -64,6 +64,21 @@ _register()
 _unwrap_help()
 
 
+def _show_progress_lines() -> None:
+    """The library says what takes long (``compiling the closed loop ...``) on the
+    ``evdiff`` logger at INFO; the command line shows those lines on stderr."""
+    import logging
+    import sys
+
+    log = logging.getLogger("evdiff")
+    if not log.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("evdiff: %(message)s"))
+        log.addHandler(handler)
+    log.setLevel(logging.INFO)
+
+
 def main() -> None:
     """Entry point of the console script."""
+    _show_progress_lines()
     app()
