@@ -29,7 +29,7 @@ def test_steer_csv_is_the_step_it_tabulates(tmp_path):
     out = json.loads(res.stdout)
     ref = simulate("fsae-ev", "equal-torque", step(0.05, ramp_s=0.2, duration_s=3.0, window_s=2.0)).metrics()
     assert out["metrics"]["window_start_s"] == 1.0 and out["metrics"]["window_end_s"] == 3.0
-    for key in ("e_beta", "e_r", "peak_abs_beta"):
+    for key in ("e_beta", "e_r", "peak_abs_side_slip_rad"):
         assert out["metrics"][key] == pytest.approx(ref[key], rel=1e-9), key
     assert out["metrics"]["t_loss_s"] is None and out["final"]["time_s"] == pytest.approx(3.0)
     sc = table([0, 1, 1.2, 3], [0, 0, 0.05, 0.05])

@@ -31,7 +31,7 @@ def run_json(*args) -> dict:
 
 def _same_metrics(out: dict, sol) -> None:
     m, f = sol.metrics(), sol.final()
-    for key in ("e_beta", "e_r", "peak_abs_beta", "peak_inner_slip_ratio"):
+    for key in ("e_beta", "e_r", "peak_abs_side_slip_rad", "peak_inner_slip_ratio"):
         assert out["metrics"][key] == pytest.approx(m[key], rel=1e-12, abs=1e-15), key
     assert out["metrics"]["t_loss_s"] == m["t_loss_s"] == sol.t_loss_s  # None when stable
     assert out["metrics"]["stable"] is m["stable"]

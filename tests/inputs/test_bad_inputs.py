@@ -241,9 +241,9 @@ def test_run_shorter_than_its_onset_has_no_metrics(fsae):
     sol = Simulation(fsae, "equal-torque", step(0.1, onset_s=1.0, duration_s=0.5)).solve()
     m = sol.metrics()
     assert sol.stable
-    for key in ("e_beta", "e_r", "peak_abs_beta", "peak_abs_yaw_rate_error", "peak_inner_slip_ratio"):
+    for key in ("e_beta", "e_r", "peak_abs_side_slip_rad", "peak_abs_yaw_rate_error_radps", "peak_inner_slip_ratio"):
         assert m[key] is None, key
-    assert m["min_vx"] == pytest.approx(15.0, rel=1e-3)  # the run itself is there
+    assert m["min_vx_mps"] == pytest.approx(15.0, rel=1e-3)  # the run itself is there
     # a log that ends (a run lost) before its window starts: the same, and a window of one
     # sample has no mean either; a window of the whole log has finite means
     from evdiff.metrics.metrics import compute_metrics

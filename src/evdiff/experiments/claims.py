@@ -118,7 +118,7 @@ def _diverges(scenario, controller):
         nums = {"stable": bool(row["stable"]), "cause": row["cause"]}
         if not row["stable"]:
             nums["t_loss s"] = float(row["t_loss_s"])
-        nums["peak abs beta rad"] = float(row["peak_abs_beta"])
+        nums["peak abs beta rad"] = float(row["peak_abs_side_slip_rad"])
         nums["peak rear friction use"] = float(row["peak_friction_use_rear"])
         return not row["stable"], nums
     return judge

@@ -510,10 +510,10 @@ def physics_section(vehicle, runs, results, sens, label: str | None = None) -> l
     first = vehicle.powertrain.motor_names[0]
     motor = getattr(vehicle.powertrain.motors, first)
     limit_v = float(motor_torque_limits(vehicle, first, [v / vehicle.wheels.radius_m])[0])  # free rolling at v
-    worst = max(SCENARIOS, key=lambda sc: rows[sc]["peak_abs_torque_difference"])
+    worst = max(SCENARIOS, key=lambda sc: rows[sc]["peak_abs_torque_difference_Nm"])
     at_limit = max(rows[sc]["motor_limit_fraction"] for sc in SCENARIOS)
     text = ("**What limits the side-slip controller.** Its torque difference peaks at "
-            f"{rows[worst]['peak_abs_torque_difference']:.0f} N m ({SCENARIO_LABELS[worst]}); each motor can give "
+            f"{rows[worst]['peak_abs_torque_difference_Nm']:.0f} N m ({SCENARIO_LABELS[worst]}); each motor can give "
             f"{limit_v:.0f} N m at {v:g} m/s (the smaller of its {motor.torque_cap_Nm:g} N m cap and "
             f"{motor.peak_power_W / 1000:g} kW at the wheel speed), and a motor is at that limit for "
             + ", ".join(f"{rows[sc]['motor_limit_fraction']:.0%}" for sc in SCENARIOS) + " of the four windows. ")
@@ -586,7 +586,7 @@ def _explain(c, runs, sens, r_beta0) -> str:
           " It holds at no point of the sensitivity grid." if sens is not None else "")
     if c.id.endswith("ack-diverges"):
         row = _row(runs, c.scenario, "ackermann")
-        return (f"the Ackermann car stays stable: peak |beta| {row['peak_abs_beta']:.4f} rad, peak rear friction use "
+        return (f"the Ackermann car stays stable: peak |beta| {row['peak_abs_side_slip_rad']:.4f} rad, peak rear friction use "
                 f"{row['peak_friction_use_rear']:.2f}, so its rear axle keeps a reserve of "
                 f"{max(0.0, 1 - row['peak_friction_use_rear']):.0%} of its grip. Imposing the Ackermann wheel speeds "
                 "spins a car only when the rear axle has no reserve left." + at)

@@ -53,11 +53,11 @@ METRICS: tuple[Metric, ...] = (
     Metric("stable", "bool", "-", "the run never lost stability"),
     Metric("cause", "string", "-", "how the run ended ('stable', 'spin', 'wheel lock', ...)"),
     Metric("t_loss_s", "float", "s", "when stability was lost; none for a stable run"),
-    Metric("peak_abs_beta", "float", "rad", "largest |beta| in the window"),
-    Metric("peak_abs_yaw_rate_error", "float", "rad/s", "largest |r* - r| in the window"),
+    Metric("peak_abs_side_slip_rad", "float", "rad", "largest |beta| in the window"),
+    Metric("peak_abs_yaw_rate_error_radps", "float", "rad/s", "largest |r* - r| in the window"),
     Metric("peak_inner_slip_ratio", "float", "-", "inner driven wheel's slip ratio of largest size in the window"),
-    Metric("min_vx", "float", "m/s", "lowest forward speed"),
-    Metric("peak_abs_torque_difference", "float", "N m",
+    Metric("min_vx_mps", "float", "m/s", "lowest forward speed"),
+    Metric("peak_abs_torque_difference_Nm", "float", "N m",
            "largest |sum over the axles of (right - left) drive torque| (the paper's car: |T_RR - T_RL|)"),
     *(Metric(f"energy_{what}_{m}_J", "float", "J", f"mechanical energy {what} by motor {m} (0 if the car has none)")
       for m in _ENERGY_ORDER for what in ("drawn", "regen")),
@@ -105,11 +105,11 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
         "stable": bool(sol.stable),
         "cause": sol.cause,
         "t_loss_s": float(sol.t_loss_s) if sol.t_loss_s is not None else None,
-        "peak_abs_beta": float(np.max(np.abs(beta[sel]))) if lived else None,
-        "peak_abs_yaw_rate_error": float(np.max(np.abs(r_err[sel]))) if lived else None,
+        "peak_abs_side_slip_rad": float(np.max(np.abs(beta[sel]))) if lived else None,
+        "peak_abs_yaw_rate_error_radps": float(np.max(np.abs(r_err[sel]))) if lived else None,
         "peak_inner_slip_ratio": float(kin[sel][i_peak]) if lived else None,
-        "min_vx": float(np.min(sol["vx_mps"])),
-        "peak_abs_torque_difference": float(np.max(np.abs(
+        "min_vx_mps": float(np.min(sol["vx_mps"])),
+        "peak_abs_torque_difference_Nm": float(np.max(np.abs(
             (sol["drive_torque_fr_Nm"] - sol["drive_torque_fl_Nm"]) + (sol["drive_torque_rr_Nm"] - sol["drive_torque_rl_Nm"])))),
     }
     for m in _ENERGY_ORDER:
