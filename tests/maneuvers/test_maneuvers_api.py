@@ -115,6 +115,12 @@ def test_the_command_line(tmp_path):
     data = json.loads(res.output)
     assert data["maneuver"] == "test-step" and data["options"]["speed_mps"] == 12.0 and data["passed"] is True
     assert json.loads((tmp_path / "o" / "result.json").read_text()) == data
+    res = runner.invoke(app, ["maneuver", "test-step", "--speed", "12", "--out", str(tmp_path / "p"),
+                              "--figure-format", "pdf"])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "p" / "test-step.pdf").read_bytes()[:5] == b"%PDF-"
+    res = runner.invoke(app, ["maneuver", "test-step", "--figure-format", "bmp"])
+    assert res.exit_code == 2 and "--figure-format" in res.output
     res = runner.invoke(app, ["maneuver", "test-step", "--radius", "40"])
     assert res.exit_code == 2 and "radius_m: not an option of this manoeuvre" in res.output
     res = runner.invoke(app, ["maneuver", "nope"])

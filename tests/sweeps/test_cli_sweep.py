@@ -58,3 +58,11 @@ def test_stability_map_2x2(tmp_path):
     assert set(df["scenario.speed_mps"]) == {10.0, 15.0} and set(df["scenario.amplitude_rad"]) == {0.05, 0.1}
     res = runner.invoke(app, ["stability-map", "--speeds", "10,fast", "--out", str(out)])
     assert res.exit_code == 2 and "'fast' is not a number" in res.output
+    # the same map again as SVG: the runs are already there (resumed), only the figure is new
+    res = runner.invoke(app, ["stability-map", "--controllers", "equal-torque,side-slip-pid", "--speeds", "10,15",
+                              "--amplitudes", "0.05,0.1", "--duration", "2", "--out", str(out),
+                              "--executor", "serial", "--no-progress", "--figure-format", "svg"])
+    assert res.exit_code == 0, res.output
+    assert (out / "stability_map.svg").read_text().lstrip().startswith(("<?xml", "<svg"))
+    res = runner.invoke(app, ["stability-map", "--out", str(out), "--figure-format", "jpg"])
+    assert res.exit_code == 2 and "--figure-format" in res.output and "png, pdf, svg" in res.output

@@ -57,6 +57,7 @@ def maneuver_command(
     allow_import: bool = typer.Option(
         False, "--allow-import", help="let --controller package.module:Class import its module (this runs its code)"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
+    figure_format: str = typer.Option("png", "--figure-format", help="format of the figures with --out: png, pdf or svg"),
 ) -> None:
     """Run a standard test manoeuvre (ISO 7401, ISO 4138, ISO 3888, sine with dwell, split grip) and report its characteristic values; 'list' names them all."""
     from evdiff.maneuvers import registry
@@ -64,6 +65,9 @@ def maneuver_command(
     from evdiff.parameters.vehicle import load_vehicle
 
     with input_errors():
+        from evdiff.solution.plotting import check_figure_format
+
+        figure_format = check_figure_format(figure_format)
         if name == "list":
             for n in registry.names():
                 typer.echo(f"{n:24s} {registry.maneuver(n).DESCRIPTION}")
@@ -79,7 +83,7 @@ def maneuver_command(
             _league(vehicle, controllers, executor, workers, scheduler, out, as_json,
                     any(v is not None for v in (speed, ay, method, radius, find_max_speed, mu_left, mu_right,
                                                 sensors, estimator))
-                    or bool(options or settings or vehicle_settings), sensing, allow_import)
+                    or bool(options or settings or vehicle_settings), sensing, allow_import, figure_format)
             return
         if controllers is not None or workers is not None or scheduler is not None or sensing is not None:
             raise registry.ManeuverError(
@@ -109,7 +113,7 @@ def maneuver_command(
             out.mkdir(parents=True, exist_ok=True)
             (out / "result.json").write_text(json.dumps(data, indent=2))
             fig = result.figure()
-            fig.savefig(out / f"{name}.png", dpi=120)
+            fig.savefig(out / f"{name}.{figure_format}", dpi=120)
     if as_json:
         print_json(data)
         return
@@ -122,11 +126,11 @@ def maneuver_command(
             value = f"[{len(value)} values]"
         typer.echo(f"  {key}: {value}")
     if out is not None:
-        typer.echo(f"wrote {out / 'result.json'}, {out / f'{name}.png'}")
+        typer.echo(f"wrote {out / 'result.json'}, {out / f'{name}.{figure_format}'}")
 
 
 def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, extra, sensing,
-            allow_import: bool = False) -> None:
+            allow_import: bool = False, figure_format: str = "png") -> None:
     from evdiff.controllers.registry import resolve as resolve_controller
     from evdiff.maneuvers import league, registry
     from evdiff.parameters.baselines import is_baseline
@@ -145,7 +149,7 @@ def _league(vehicle, controllers, executor, workers, scheduler, out, as_json, ex
                 raise registry.ManeuverError(f"--controllers {c}: {exc}") from None
     cases = [z.strip() for z in (sensing or "truth").split(",") if z.strip()]
     rows = league.run_league(vehicle, names, out, executor=executor, workers=workers, scheduler=scheduler,
-                             sensing=cases)
+                             sensing=cases, figure_format=figure_format)
     if as_json:
         print_json(rows)
     else:

@@ -146,6 +146,7 @@ def stability_map_cmd(
     allow_import: AllowImportOpt = False,
     max_runs: MaxRunsOpt = MAX_RUNS,
     timeout: TimeoutOpt = DEFAULT_DASK_TIMEOUT_S,
+    figure_format: Annotated[str, typer.Option("--figure-format", help="Format of the map: png, pdf or svg.")] = "png",
 ) -> None:
     """Where each controller stays stable over steer amplitude x speed, and its side-slip
     error e_beta: writes DIR/stability_map.png and DIR/stability_map.md (the runs: DIR/runs).
@@ -163,11 +164,15 @@ def stability_map_cmd(
         amp = parse_floats(amplitudes, "--amplitudes")
         if duration is not None and not duration > 0:
             raise EvdiffInputError(f"--duration: must be > 0 s, got {duration}")
+        from evdiff.solution.plotting import check_figure_format
+
+        figure_format = check_figure_format(figure_format)
         check_output_folder(out)
         result = _run_guarded(lambda: stability_map(
             out, vehicle=vehicle, controllers=ctrl, scenario=scenario, speeds=spd, amplitudes=amp,
             duration_s=duration, executor=executor, workers=workers, scheduler=scheduler,
-            progress=not no_progress, allow_import=allow_import, max_runs=max_runs, timeout_s=timeout))
+            progress=not no_progress, allow_import=allow_import, max_runs=max_runs, timeout_s=timeout,
+            figure_format=figure_format))
     s = result.summary
     lines = [*_summary_lines(s, result.results), f"wrote {result.png} and {result.markdown}; runs: {out / 'runs'}"]
     _finish(s, result.results, lines, as_json, {"png": str(result.png), "markdown": str(result.markdown),

@@ -95,7 +95,7 @@ def _overlay(name: str, results: list):
 
 def run_league(vehicle, controllers=DEFAULT_CONTROLLERS, out_dir=None, *, maneuvers=None, executor="processes",
                workers: int | None = None, scheduler: str | None = None, progress: bool | None = None,
-               sensing=("truth",)):
+               sensing=("truth",), figure_format: str = "png"):
     """Every manoeuvre (or those named) for every controller (a registered name, a
     ``package.module:Class`` or a mechanical baseline) on ``vehicle`` (a name, a file or a
     Vehicle), for every ``sensing`` (:func:`parse_sensing`: 'truth',
@@ -126,6 +126,9 @@ def run_league(vehicle, controllers=DEFAULT_CONTROLLERS, out_dir=None, *, maneuv
     controllers = [c if z == "truth" else f"{c} @ {z}" for c, z in columns]
     if not controllers:
         raise ManeuverError("give at least one controller")
+    from evdiff.solution.plotting import check_figure_format
+
+    figure_format = check_figure_format(figure_format, "figure_format")
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
         check_output_folder(out)
@@ -154,11 +157,11 @@ def run_league(vehicle, controllers=DEFAULT_CONTROLLERS, out_dir=None, *, maneuv
                          "key": key_name, "value": res.values.get(key_name), "error": ""})
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        _write(out, car.name, chosen, controllers, rows, results)
+        _write(out, car.name, chosen, controllers, rows, results, figure_format)
     return rows
 
 
-def _write(out: Path, vehicle: str, chosen, controllers, rows, results) -> None:
+def _write(out: Path, vehicle: str, chosen, controllers, rows, results, figure_format: str = "png") -> None:
     with open(out / "league.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
@@ -180,4 +183,4 @@ def _write(out: Path, vehicle: str, chosen, controllers, rows, results) -> None:
     for n in chosen:
         ok = [results[(n, c)] for c in controllers if not isinstance(results[(n, c)], BaseException)]
         if ok:
-            _overlay(n, ok).savefig(out / f"{n}.png", dpi=110)
+            _overlay(n, ok).savefig(out / f"{n}.{figure_format}", dpi=110)

@@ -16,6 +16,15 @@ from evdiff.errors import EvdiffInputError
 FIGURE_FORMATS = ("png", "pdf", "svg")
 """The file formats a figure is written in (by the file's suffix)."""
 
+
+def check_figure_format(fmt: str, option: str = "--figure-format") -> str:
+    """``fmt`` (png, pdf or svg, any case) in lower case; anything else one input error
+    naming ``option``."""
+    f = str(fmt).strip().lower().lstrip(".")
+    if f not in FIGURE_FORMATS:
+        raise EvdiffInputError(f"{option}: a figure is written as {', '.join(FIGURE_FORMATS)}, not {str(fmt)[:20]!r}")
+    return f
+
 # Default panels: (panel id, axis label with its unit). 'motor_torques' and
 # 'wheel_speeds' draw one line per motor / driven wheel of the run.
 PANELS = (

@@ -181,10 +181,14 @@ def stability_map(out_dir, vehicle: str = "fsae-ev", controllers=DEFAULT_CONTROL
                   speeds=DEFAULT_SPEEDS, amplitudes=DEFAULT_AMPLITUDES, duration_s: float | None = None,
                   executor="processes", workers: int | None = None, scheduler: str | None = None,
                   progress: bool | None = None, chunk_size: int | None = None, allow_import: bool = False,
-                  max_runs: int = MAX_RUNS, timeout_s: float = DEFAULT_DASK_TIMEOUT_S) -> StabilityMap:
+                  max_runs: int = MAX_RUNS, timeout_s: float = DEFAULT_DASK_TIMEOUT_S,
+                  figure_format: str = "png") -> StabilityMap:
     """Run the map into ``out_dir/runs`` (resumable) and write ``stability_map.png`` and
     ``stability_map.md`` in ``out_dir``. ``allow_import``, ``max_runs``: as for
     :class:`~evdiff.sweeps.sweep.Sweep`."""
+    from evdiff.solution.plotting import check_figure_format
+
+    figure_format = check_figure_format(figure_format, "figure_format")
     spec = stability_map_spec(vehicle, controllers, scenario, speeds, amplitudes, duration_s, chunk_size)
     origin = f"stability map (--speeds: grid.{SPEED}, --amplitudes: grid.{AMP})"
     sweep = Sweep(resolve_spec(spec, origin=origin, allow_import=allow_import, max_runs=max_runs))
@@ -192,7 +196,7 @@ def stability_map(out_dir, vehicle: str = "fsae-ev", controllers=DEFAULT_CONTROL
     df = sweep.run(out / RUNS_FOLDER, executor=executor, workers=workers, scheduler=scheduler, progress=progress,
                    timeout_s=timeout_s)
     title = f"Stability map: {sweep.resolved.vehicle.name}, {scenario} steer"
-    png = plot_stability_map(df, out / "stability_map.png", title=title)
+    png = plot_stability_map(df, out / f"stability_map.{figure_format}", title=title)
     md = out / "stability_map.md"
     md.write_text(summary_markdown(df, title=title))
     return StabilityMap(results=df, png=png, markdown=md, summary=sweep.summary)
