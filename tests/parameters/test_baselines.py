@@ -94,3 +94,19 @@ def test_a_bad_name_or_a_car_with_a_differential_is_one_clear_error():
     with pytest.raises(EvdiffInputError, match="locked-differential on fsae-ev-lsd.*limited-slip differential on "
                                                 "the rear axle"):
         baselines.resolve(load_vehicle("fsae-ev-lsd"), "spool")
+
+
+def test_vehicles_and_results_holding_them_cross_process_boundaries():
+    """The league and the sweeps hand results back from worker processes by pickle; a
+    Solution's meta holds its Vehicle, whose controllers section is a model built at run
+    time. A preset, a changed copy and a mechanical baseline must pickle and come back
+    equal (before this, every league cell on the process pool was a PicklingError)."""
+    import pickle
+
+    from evdiff.parameters.baselines import baseline_vehicle
+    from evdiff.parameters.vehicle import load_vehicle
+
+    car = load_vehicle("fsae-ev")
+    for v in (car, car.replace(**{"chassis.mass_kg": 300.0}), baseline_vehicle(car, "locked-differential")):
+        back = pickle.loads(pickle.dumps(v))
+        assert back == v and back.name == v.name

@@ -364,6 +364,12 @@ class Vehicle(_Section):
         path = self.tyre_path()
         return _tyre(str(path), path.stat().st_mtime_ns, self.tyre.scaling, float(road))
 
+    def __reduce__(self):
+        # the controllers section's model is built at run time from the controller registry,
+        # so pickle finds no importable class for it: a Vehicle travels (to a worker process,
+        # inside a Solution's meta) as its data and is validated again on arrival, as replace()
+        return (_vehicle_from_data, (self.model_dump(), self.name))
+
     def replace(self, **changes) -> "Vehicle":
         """A copy with dotted-path changes, validated: ``v.replace(**{"chassis.mass_kg": 300})``."""
         data = self.model_dump()
@@ -462,6 +468,11 @@ def _format_errors(err: ValidationError, origin: str, root: yaml.Node | None) ->
         where = f"{origin}, line {line}" if line else origin
         lines.append(f"{where}: field '{field}': {problem(e)}")
     return "; ".join(lines)
+
+
+def _vehicle_from_data(data: dict, name: str) -> Vehicle:
+    """A pickled :class:`Vehicle` unpickled (see ``Vehicle.__reduce__``)."""
+    return validate_vehicle(data, origin=f"vehicle {name}")
 
 
 def validate_vehicle(data: dict, origin: str = "<vehicle>", root: yaml.Node | None = None) -> Vehicle:
