@@ -10,41 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from evdiff.models.layout import M_AX, M_AY, M_BETA, M_DELTA, M_R, M_SOG, M_T, M_VX, M_VY, M_W1, N_MEAS
+from evdiff.models.layout import M_BETA
 from evdiff.parameters.vehicle import load_vehicle
 from evdiff.scenarios.scenario import Scenario
-from evdiff.sensing import sensors as S
 from evdiff.sensing.estimators.registry import estimator, names
+from evdiff.sensing.offline import estimate_side_slip, true_measurements
 from evdiff.simulation import Simulation
 
 TS = 1e-3
 LANE = Scenario(driver="path-following", kind="step", amplitude_rad=0, onset_s=0, speed_mps=16.7, duration_s=11,
                 driver_settings={"path_x_m": [0, 40, 70, 100, 130, 200], "path_y_m": [0, 0, 3.5, 3.5, 0, 0]})
-
-
-def measurements(sol) -> np.ndarray:
-    """The true measurement vector of every logged sample."""
-    m = np.zeros((len(sol.t), N_MEAS))
-    m[:, M_T], m[:, M_VX], m[:, M_VY] = sol.t, sol["vx_mps"], sol["vy_mps"]
-    m[:, M_BETA], m[:, M_R], m[:, M_DELTA] = sol["side_slip_rad"], sol["yaw_rate_radps"], sol["steer_rad"]
-    for i, w in enumerate(("fl", "fr", "rr", "rl")):
-        m[:, M_W1 + i] = sol[f"wheel_speed_{w}_radps"]
-    m[:, M_AX], m[:, M_AY] = sol["ax_mps2"], sol["ay_mps2"]
-    m[:, M_SOG] = np.hypot(sol["vx_mps"], sol["vy_mps"])
-    return m
-
-
-def estimate(rows, module, ep, sensors) -> np.ndarray:
-    sp = S.pack(S.load_sensors(sensors), TS)
-    ss = S.initial_state(sp)
-    es = module.initial_state(ep, rows[0, M_VX])
-    beta = np.empty(len(rows))
-    for k in range(len(rows)):
-        m = rows[k].copy()
-        S.sense(sp, ss, m)
-        module.estimate(ep, es, m)
-        beta[k] = m[M_BETA]
-    return beta
 
 
 def rms(x) -> float:
@@ -56,7 +31,7 @@ def main() -> None:
     runs = {}
     for name, sc in (("sine", "sine-0.1"), ("lane change", LANE)):
         sol = Simulation(car, "equal-torque", sc).solve()
-        runs[name] = measurements(sol)
+        runs[name] = true_measurements(sol)
         print(f"true RMS side slip, {name}: {1e3 * rms(runs[name][:, M_BETA]):.2f} mrad, "
               f"peak |ay| {np.max(np.abs(sol['ay_mps2'])):.1f} m/s^2")
     cols = [(r, s) for r in runs for s in ("ideal", "automotive")]
@@ -65,7 +40,7 @@ def main() -> None:
     for n in names():
         mod = estimator(n)
         ep = mod.pack(car, TS)
-        cells = [f"{1e3 * rms(estimate(runs[r], mod, ep, s) - runs[r][:, M_BETA]):.2f}" for r, s in cols]
+        cells = [f"{1e3 * rms(estimate_side_slip(runs[r], mod, ep, s, TS) - runs[r][:, M_BETA]):.2f}" for r, s in cols]
         print(f"| {n} | " + " | ".join(cells) + " |", flush=True)
 
 

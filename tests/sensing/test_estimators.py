@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 
 from evdiff.models.layout import (
-    M_AX, M_AY, M_BETA, M_DELTA, M_R, M_SOG, M_T, M_VX, M_VY, M_W1, N_MEAS)
+    M_AY, M_BETA, M_DELTA, M_R, M_SOG, M_T, M_VX, M_VY, M_W1, N_MEAS)
 from evdiff.sensing import sensors as S
 from evdiff.sensing.estimators import kinematic
 from evdiff.sensing.estimators.registry import estimator, names
+from evdiff.sensing.offline import estimate_side_slip, true_measurements
 
 TS = 1e-3
 
@@ -24,17 +25,6 @@ def car():
     from evdiff.parameters.vehicle import load_vehicle
 
     return load_vehicle("fsae-ev")
-
-
-def _rows(sol):
-    m = np.zeros((len(sol.t), N_MEAS))
-    m[:, M_T], m[:, M_VX], m[:, M_VY] = sol.t, sol["vx_mps"], sol["vy_mps"]
-    m[:, M_BETA], m[:, M_R], m[:, M_DELTA] = sol["side_slip_rad"], sol["yaw_rate_radps"], sol["steer_rad"]
-    for i, w in enumerate(("fl", "fr", "rr", "rl")):
-        m[:, M_W1 + i] = sol[f"wheel_speed_{w}_radps"]
-    m[:, M_AX], m[:, M_AY] = sol["ax_mps2"], sol["ay_mps2"]
-    m[:, M_SOG] = np.hypot(sol["vx_mps"], sol["vy_mps"])
-    return m
 
 
 @pytest.fixture(scope="module")
@@ -49,21 +39,8 @@ def runs():
     for name, sc in (("sine", "sine-0.1"), ("lane", lane)):
         sol = Simulation("fsae-ev", "equal-torque", sc).solve()
         assert sol.stable
-        out[name] = _rows(sol)
+        out[name] = true_measurements(sol)
     return out
-
-
-def _estimate(rows, module, ep, sensors="ideal"):
-    sp = S.pack(S.load_sensors(sensors), TS)
-    ss = S.initial_state(sp)
-    es = module.initial_state(ep, rows[0, M_VX])
-    beta = np.empty(len(rows))
-    for k in range(len(rows)):
-        m = rows[k].copy()
-        S.sense(sp, ss, m)
-        module.estimate(ep, es, m)
-        beta[k] = m[M_BETA]
-    return beta
 
 
 def _rms(x):
@@ -90,7 +67,7 @@ def test_rms_beta_error_within_its_bound(runs, car, case):
     true = _rms(rows[:, M_BETA])
     for name, bound in BOUNDS[case].items():
         mod = estimator(name)
-        err = _rms(_estimate(rows, mod, mod.pack(car, TS), sensors) - rows[:, M_BETA])
+        err = _rms(estimate_side_slip(rows, mod, mod.pack(car, TS), sensors) - rows[:, M_BETA])
         assert err < bound * true, (name, err, true)
 
 
@@ -98,7 +75,7 @@ def test_the_ekf_beats_the_linear_filter_beyond_the_linear_range(runs, car):
     """At 1.3 g the linear tyre overstates the forces: the Magic Formula EKF must be better
     than the linear Kalman filter by a clear margin (half)."""
     rows = runs["sine"]
-    err = {n: _rms(_estimate(rows, estimator(n), estimator(n).pack(car, TS)) - rows[:, M_BETA])
+    err = {n: _rms(estimate_side_slip(rows, estimator(n), estimator(n).pack(car, TS)) - rows[:, M_BETA])
            for n in ("ekf", "linear-kf")}
     assert err["ekf"] < 0.5 * err["linear-kf"], err
 
@@ -112,12 +89,12 @@ def test_kinematic_drift_grows_without_the_leak_and_is_bounded_with_it(runs, car
     vx = float(np.mean(rows[:, M_VX]))
     b = abs(auto.ay.bias - vx * auto.yaw_rate.bias)
     t_end = rows[-1, M_T]
-    free = _estimate(rows, kinematic, kinematic.pack(car, TS, kinematic.Settings(leak_time_constant_s=0)),
+    free = estimate_side_slip(rows, kinematic, kinematic.pack(car, TS, kinematic.Settings(leak_time_constant_s=0)),
                      "automotive") - rows[:, M_BETA]
     assert np.max(np.abs(free[-1000:])) > 3 * np.max(np.abs(free[:1000]))
     assert np.max(np.abs(free[-1000:])) > 0.5 * b * t_end / vx
     tau = 1.0
-    leak = _estimate(rows, kinematic, kinematic.pack(car, TS, kinematic.Settings(leak_time_constant_s=tau)),
+    leak = estimate_side_slip(rows, kinematic, kinematic.pack(car, TS, kinematic.Settings(leak_time_constant_s=tau)),
                      "automotive") - rows[:, M_BETA]
     assert np.max(np.abs(leak)) < 1.5 * tau * b / vx
 
@@ -126,7 +103,7 @@ def test_without_bias_the_kinematic_integration_is_exact(runs, car):
     """With ideal sensors and no leak the integration of ay - r vx reproduces beta (ay is
     the body-frame acceleration, so only the Euler step and the wheel-speed vx differ)."""
     rows = runs["sine"]
-    err = _estimate(rows, kinematic, kinematic.pack(car, TS, kinematic.Settings(leak_time_constant_s=0))) \
+    err = estimate_side_slip(rows, kinematic, kinematic.pack(car, TS, kinematic.Settings(leak_time_constant_s=0))) \
         - rows[:, M_BETA]
     assert _rms(err) < 0.15 * _rms(rows[:, M_BETA])
 
@@ -148,8 +125,8 @@ def test_every_estimator_is_mirror_symmetric(runs, car, name):
     rows = runs["lane"]
     mod = estimator(name)
     ep = mod.pack(car, TS)
-    a = _estimate(rows, mod, ep)
-    b = _estimate(_mirror(rows), mod, ep)
+    a = estimate_side_slip(rows, mod, ep)
+    b = estimate_side_slip(_mirror(rows), mod, ep)
     assert np.allclose(b, -a, rtol=0, atol=1e-9), float(np.max(np.abs(b + a)))
 
 
