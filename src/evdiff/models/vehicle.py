@@ -893,16 +893,19 @@ def static_loads(vehicle) -> np.ndarray:
     return np.array([nf, nf, nr, nr])
 
 
-def straight_running_state(vehicle, speed_mps: float) -> np.ndarray:
+def straight_running_state(vehicle, speed_mps: float, tyre=None, vp: np.ndarray | None = None) -> np.ndarray:
     """Initial state: straight running at ``speed_mps`` as a fixed point of the model
     (docs/model.md section 3.11): the motors at :func:`drive_trim` (together they balance
     the rolling resistance of all four wheels), each wheel at the slip whose tyre force
     balances its own drive and rolling-resistance torques, so sum Fx = 0 and nothing
-    changes; a limited-slip clutch stuck (the wheels of the axle turn alike)."""
+    changes; a limited-slip clutch stuck (the wheels of the axle turn alike). ``tyre`` and
+    ``vp``: the vehicle's tyre model and packed parameters if the caller has them already
+    (a Simulation does; packing them again was most of this function's time)."""
     x = np.zeros(N_STATE)
     x[S_VX] = speed_mps
-    tyre = vehicle.magic_formula()
-    vp, tp = pack_vehicle(vehicle, tyre), tyre.params
+    tyre = vehicle.magic_formula() if tyre is None else tyre
+    vp = pack_vehicle(vehicle, tyre) if vp is None else vp
+    tp = tyre.params
     rw, arm = vehicle.wheels.radius_m, vehicle.wheels.rolling_resistance_arm_m
     per_wheel = trim_torque_per_wheel(vehicle)
     driven = vehicle.powertrain.driven_wheels()

@@ -197,7 +197,7 @@ class Simulation:
         return int(round(self.scenario.total_duration_s / self.ts))
 
     def initial_state(self) -> np.ndarray:
-        return V.straight_running_state(self.vehicle, self.scenario.speed_mps)
+        return V.straight_running_state(self.vehicle, self.scenario.speed_mps, self.tyre, self.vp)
 
     def settings(self) -> np.ndarray:
         """The loop's settings vector (:data:`evdiff.simulation.loop.SETTINGS`)."""
