@@ -179,3 +179,32 @@ def test_a_closure_is_keyed_by_what_it_closes_over(tmp_path):
     mod.write_text("def f(x):\n    return 2 * x\n")
     _jit._file_digest.cache_clear()
     assert _jit._file_digest(str(mod)) != before
+
+
+def _save_at_once(i, path, rounds, barrier):
+    for r in range(rounds):
+        cache_file = _jit._KeyedIndexDataCacheFile(path, f"kernel-{r}", "stamp")
+        barrier.wait()  # every process saves its own overload of the same function at once
+        cache_file.save(("signature", i), ("machine code", i))
+
+
+def test_processes_compiling_one_function_at_once_never_swap_its_machine_code(tmp_path):
+    """A process-pool run on a cold cache compiles several overloads of one function at once
+    (every closed loop is an overload of the same closure). numba's own cache file can then
+    file one overload's machine code under another's key (measured: 10-74 of 800 loads wrong
+    in this race), and every later process runs the wrong car. evdiff's must hand each key its
+    own code and keep every entry."""
+    import multiprocessing as mp
+
+    n, rounds = 4, 60
+    ctx = mp.get_context("fork")
+    barrier = ctx.Barrier(n)
+    procs = [ctx.Process(target=_save_at_once, args=(i, str(tmp_path), rounds, barrier)) for i in range(n)]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join(120)
+    assert all(p.exitcode == 0 for p in procs)
+    loaded = [_jit._KeyedIndexDataCacheFile(str(tmp_path), f"kernel-{r}", "stamp").load(("signature", i))
+              for r in range(rounds) for i in range(n)]
+    assert loaded == [("machine code", i) for r in range(rounds) for i in range(n)]

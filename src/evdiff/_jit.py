@@ -41,7 +41,9 @@ from pathlib import Path
 
 import numba
 import numba.core.options
-from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator, _SourceFileBackedLocatorMixin
+from numba.core.caching import (
+    CompileResultCacheImpl, FunctionCache, IndexDataCacheFile, _CacheLocator, _SourceFileBackedLocatorMixin,
+)
 from numba.core.dispatcher import Dispatcher
 
 
@@ -124,10 +126,67 @@ class _EvdiffCacheImpl(CompileResultCacheImpl):
     _locator_classes = [_EvdiffLocator]
 
 
+# Processes compiling at once. numba keeps one index file per function (its overloads, by key)
+# and numbers the data files in the order they are saved; saving loads the index, picks the
+# first free number, writes the index and then the data, with no lock. Two processes that
+# compile two overloads of one function at the same time (a process-pool sweep or league on a
+# cold cache: every closed loop is an overload of the same closure ``run``) can both pick
+# number 1; the index then names one key and the data file holds the other's machine code,
+# and every later process loads the wrong code for that key, silently (a league cell of the
+# open differential came out as the locked one's). evdiff's cache file names each data file
+# after its key, so two keys never share one, and holds a lock on the index while it saves or
+# loads, so no entry is lost. tests/test_jit_cache.py races processes on it.
+try:
+    import fcntl
+except ImportError:  # not POSIX: no lock (the keyed names still keep keys apart)
+    fcntl = None
+
+
+class _KeyedIndexDataCacheFile(IndexDataCacheFile):
+    """numba's index and data files, safe when several processes save at once (see above)."""
+
+    @contextlib.contextmanager
+    def _locked(self, exclusive: bool):
+        if fcntl is None:
+            yield
+            return
+        os.makedirs(self._cache_path, exist_ok=True)
+        with open(self._index_path + ".lock", "a+b") as fh:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+            try:
+                yield
+            finally:
+                fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+
+    def _keyed_name(self, key) -> str:
+        digest = hashlib.sha1(repr(key).encode()).hexdigest()[:20]
+        return self._data_name_pattern.replace("{number:d}", digest)
+
+    def save(self, key, data):
+        with self._locked(exclusive=True):
+            overloads = self._load_index()
+            name = self._keyed_name(key)
+            if overloads.get(key) != name:
+                overloads[key] = name
+                self._save_index(overloads)
+            self._save_data(name, data)
+
+    def load(self, key):
+        with self._locked(exclusive=False):
+            return super().load(key)
+
+
 class _EvdiffCache(FunctionCache):
-    """numba's function cache, in evdiff's folder, keyed by content (module docstring)."""
+    """numba's function cache, in evdiff's folder, keyed by content (module docstring), safe
+    for processes that compile at once (above)."""
 
     _impl_class = _EvdiffCacheImpl
+
+    def __init__(self, py_func):
+        super().__init__(py_func)
+        self._cache_file = _KeyedIndexDataCacheFile(cache_path=self._cache_path,
+                                                     filename_base=self._impl.filename_base,
+                                                     source_stamp=self._impl.locator.get_source_stamp())
 
 
 _log = logging.getLogger("evdiff")
