@@ -181,6 +181,20 @@ def test_a_closure_is_keyed_by_what_it_closes_over(tmp_path):
     assert _jit._file_digest(str(mod)) != before
 
 
+def test_closures_over_long_arrays_that_differ_inside_get_different_keys():
+    """numpy's repr shows only the ends of a long array: a closure over a table (a steer
+    history, a map) must be keyed by all of it, or two tables would share machine code."""
+    import numpy as np
+
+    a = np.zeros(5000)
+    b = a.copy()
+    b[2500] = 1.0
+    assert repr(a) == repr(b)
+    assert _jit._identity(a) != _jit._identity(b)
+    assert _jit._identity((1, a)) != _jit._identity((1, b))
+    assert _jit._identity((1, a)) == _jit._identity((1, a.copy()))
+
+
 def _save_at_once(i, path, rounds, barrier):
     for r in range(rounds):
         cache_file = _jit._KeyedIndexDataCacheFile(path, f"kernel-{r}", "stamp")

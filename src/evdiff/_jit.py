@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numba
 import numba.core.options
+import numpy as np
 from numba.core.caching import (
     CompileResultCacheImpl, FunctionCache, IndexDataCacheFile, _CacheLocator, _SourceFileBackedLocatorMixin,
 )
@@ -243,6 +244,10 @@ def _identity(obj):
         f = obj.py_func
         return ("kernel", f.__module__, f.__qualname__, _file_digest(f.__code__.co_filename),
                 tuple(_identity(c.cell_contents) for c in f.__closure__ or ()))
+    if isinstance(obj, (tuple, list)):
+        return (type(obj).__qualname__, tuple(_identity(o) for o in obj))
+    if isinstance(obj, np.ndarray):  # its repr elides all but the ends of a long array
+        return ("array", obj.dtype.str, obj.shape, hashlib.sha1(np.ascontiguousarray(obj).tobytes()).hexdigest())
     return ("value", type(obj).__qualname__, repr(obj))
 
 
