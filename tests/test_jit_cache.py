@@ -222,3 +222,48 @@ def test_processes_compiling_one_function_at_once_never_swap_its_machine_code(tm
     loaded = [_jit._KeyedIndexDataCacheFile(str(tmp_path), f"kernel-{r}", "stamp").load(("signature", i))
               for r in range(rounds) for i in range(n)]
     assert loaded == [("machine code", i) for r in range(rounds) for i in range(n)]
+
+
+def _factory_source() -> str:
+    """A factory of closures whose inner kernel is too large for LLVM to inline, so the outer
+    one calls it by its symbol name (as the closed loop calls a drive layout's derivatives)."""
+    lines = ["import math", "from evdiff._jit import njit", "", "def make(k):", "    @njit", "    def inner(x, y):",
+             "        s = x"]
+    for i in range(150):
+        lines.append(f"        s = s + math.sin(s * {0.1 + i * 0.01:.3f} + k) * math.cos(y + {i}) + math.atan(s * k * 1e-3)")
+        lines.append(f"        if s > {1e6 + i}:\n            s = math.sqrt(s)")
+    lines += ["        return s", "", "    @njit", "    def outer(x):", "        t = 0.0", "        for j in range(3):",
+              "            t += inner(x + j, t)", "        return t", "    return outer", ""]
+    return "\n".join(lines)
+
+
+_CLOSURE_RUN = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1])
+from factory import make
+print(json.dumps([make(float(k))(1.0) for k in sys.argv[2:]]))
+"""
+
+
+def test_closures_compiled_in_two_processes_keep_their_own_code_when_loaded_together(tmp_path):
+    """Two processes that compile two closures of one factory (two drive layouts' derivatives)
+    used to give them the same symbol name; a third that loaded both from the cache ran the
+    first one's code for both (the league's open differential ran the spool's physics).
+    Each closure loaded from the cache must give what it gave when it was compiled."""
+    import json
+    import subprocess
+    import sys
+
+    (tmp_path / "factory.py").write_text(_factory_source())
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+
+    def run(*ks):
+        out = subprocess.run([sys.executable, "-c", _CLOSURE_RUN, str(tmp_path), *ks], capture_output=True, text=True,
+                             env=env, timeout=600)
+        assert out.returncode == 0, out.stderr[-2000:]
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    compiled = run("1") + run("2")  # each in its own process, both saved to the cache
+    assert compiled[0] != compiled[1]
+    assert run("1", "2") == compiled
+    assert run("2", "1") == compiled[::-1]

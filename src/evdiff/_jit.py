@@ -34,6 +34,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import hashlib
+import itertools
 import logging
 import os
 import threading
@@ -189,6 +190,27 @@ class _EvdiffCache(FunctionCache):
                                                      filename_base=self._impl.filename_base,
                                                      source_stamp=self._impl.locator.get_source_stamp())
 
+
+# Symbol names. numba names a compiled function after its qualified name, its argument types
+# and a number from a per-process counter that starts at 1 (numba.core.bytecode.
+# FunctionIdentity), and links the functions a kernel calls into its machine code under those
+# names as one-definition-rule symbols. Two processes that run the same program compile
+# different closures of one factory (the derivatives of two drive layouts) under the same
+# name whenever their counters happen to agree, and forked workers inherit the counter. A
+# process that then loads both from the cache links the second car's loop to the first car's
+# function: the open differential ran the spool's physics in a league run
+# (tests/test_jit_cache.py reproduces it with two small closures). evdiff starts the counter
+# of every process, and of every forked child, at a random offset below 2**46, so two
+# processes' names coincide with a chance of about 1e-10 per pair.
+def _spread_function_ids() -> None:
+    from numba.core.bytecode import FunctionIdentity
+
+    FunctionIdentity._unique_ids = itertools.count(1 + int.from_bytes(os.urandom(6), "little") % (1 << 46))
+
+
+_spread_function_ids()
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_spread_function_ids)
 
 _log = logging.getLogger("evdiff")
 NOTICE_AFTER_S = 0.5  # a first call still running after this is compiling, not loading
