@@ -18,6 +18,7 @@ JSON_KEYS = {
     "speed_mps", "beta_per_delta", "yaw_rate_per_delta", "roll_per_delta", "dT_star_per_delta",
     "understeer_gradient", "Z", "eigenvalues", "side_slip_gain", "neutral_yaw_rate_per_delta",
     "cornering_stiffness_front_N_per_rad", "cornering_stiffness_rear_N_per_rad",
+    "longitudinal_force_front_N", "longitudinal_force_rear_N",
 }
 
 
@@ -40,6 +41,8 @@ def test_json_equals_api():
     assert got == pytest.approx(list(lin.eigenvalues), rel=1e-12)
     assert out["cornering_stiffness_front_N_per_rad"] == pytest.approx(lin.cornering_stiffness_front)
     assert out["cornering_stiffness_rear_N_per_rad"] == pytest.approx(lin.cornering_stiffness_rear)
+    assert out["longitudinal_force_front_N"] == pytest.approx(lin.longitudinal_force_front_N)
+    assert out["longitudinal_force_rear_N"] == pytest.approx(lin.longitudinal_force_rear_N)
 
 
 def test_json_speeds_is_a_list():

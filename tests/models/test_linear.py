@@ -207,7 +207,7 @@ def _bicycle(lin: LinearModel, cf_axle: float, cr_axle: float) -> tuple[float, f
 
 @pytest.mark.parametrize("vx", [8.0, 15.0, 25.0])
 def test_no_camber_no_roll_steer_roll_model_drops_out(fsae, vx):
-    opts = dict(camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False)
+    opts = dict(camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False, longitudinal_force_lateral=False)
     ref = LinearModel.from_vehicle(fsae, vx, **opts)
     assert ref.coefficients["C_phi"] == 0 and ref.coefficients["D_phi"] == 0
     variants = [
@@ -253,7 +253,8 @@ def test_roll_coupling_off_is_single_track(fsae):
     assert lin.roll_steer_front == lin.roll_steer_rear == 0
     # E_phi from the roll spring (and the gravity term the vehicle enables) only
     assert k["E_phi"] == pytest.approx(-(lin.roll_stiffness_Nm_per_rad - lin.gravity_roll_stiffness_Nm_per_rad))
-    same = LinearModel.from_vehicle(fsae, 15.0, camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False)
+    same = LinearModel.from_vehicle(fsae, 15.0, camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False,
+                                 longitudinal_force_lateral=False)
     assert lin == same
 
 
@@ -278,6 +279,15 @@ def test_from_vehicle_values(fsae):
     assert LinearModel.from_vehicle(fsae, 15.0, gravity_roll=False).gravity_roll_stiffness_Nm_per_rad == 0
     assert lin.wheel_radius_m == fsae.wheels.radius_m
     assert lin.roll_steer_front == s.roll_steer_front_rad_per_rad
+    # E15b: straight running at constant speed, sum Fx = 0; the undriven fronts carry only
+    # their rolling-resistance drag a N / R, which the steer turns into a lateral force
+    arm, rw = fsae.wheels.rolling_resistance_arm_m, fsae.wheels.radius_m
+    assert lin.longitudinal_force_front_N == pytest.approx(-arm * fz[0] / rw, rel=1e-12)
+    assert 2 * lin.longitudinal_force_front_N + 2 * lin.longitudinal_force_rear_N == pytest.approx(0.0, abs=1e-9)
+    assert lin.coefficients["C_delta"] == pytest.approx(2 * (lin.cornering_stiffness_front + lin.longitudinal_force_front_N))
+    off = LinearModel.from_vehicle(fsae, 15.0, longitudinal_force_lateral=False)
+    assert off.longitudinal_force_front_N == off.longitudinal_force_rear_N == 0
+    assert off.coefficients["C_delta"] == pytest.approx(2 * lin.cornering_stiffness_front, rel=1e-12)
 
 
 def test_from_vehicle_roll_steer_and_overrides(fsae):
@@ -287,7 +297,9 @@ def test_from_vehicle_roll_steer_and_overrides(fsae):
     assert (lin.cornering_stiffness_front, lin.cornering_stiffness_rear) == (25e3, 27e3)
     assert (lin.roll_steer_front, lin.roll_steer_rear) == (-0.05, 0.03)
     k = lin.coefficients
-    expected = 2 * (25e3 * -0.05 - lin.camber_thrust_front) + 2 * (27e3 * 0.03 - lin.camber_thrust_rear)
+    # E12-E13 with E15b: the straight-running Fx of each tyre turns with its roll steer too
+    fx_f, fx_r = lin.longitudinal_force_front_N, lin.longitudinal_force_rear_N
+    expected = 2 * ((25e3 + fx_f) * -0.05 - lin.camber_thrust_front) + 2 * ((27e3 + fx_r) * 0.03 - lin.camber_thrust_rear)
     assert k["C_phi"] == pytest.approx(expected)
     assert LinearModel.from_vehicle(car, 15.0, roll_steer=False).roll_steer_front == 0
     with pytest.raises(EvdiffInputError, match="cornering_stiffness_front"):

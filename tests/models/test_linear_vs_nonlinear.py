@@ -1,16 +1,19 @@
 """Cross-check: the nonlinear model's steady state against the linearised model (E17,
-E31) at 15 m/s and a 0.005 rad step, where the tyres are still linear.
+E31) after a small steer step, where the tyres are still nearly linear.
 
-What makes them comparable: the speed unit holds vx at 15 m/s (the linear model's
-constant vx); the step is small (|alpha| < 0.3 deg, the linear range of the tyre); the
-linear cornering and camber stiffnesses are the tyre's at the static loads. What still
-differs in the full model: the rear drive torque that balances rolling resistance puts
-a little longitudinal slip on the rear tyres (combined slip lowers their side force), and
-the fronts' rolling-resistance force has a lateral component when steered. Removing the
-rolling resistance (and using one steer angle for both fronts) closes the gap to <0.5 %.
+What makes them comparable: the speed unit holds vx (the linear model's constant vx); the
+step is small (|alpha| < 0.3 deg, the linear range of the tyre); the linear cornering and
+camber stiffnesses are the tyre's at the static loads; the linear force system carries the
+yaw moment of rolling resistance under load transfer (E15a) and the lateral component of
+the fronts' rolling-resistance drag through the steer (E15b). What still differs is second
+order in the steer: the tyre's curvature and the load sensitivity of its cornering
+stiffness under the lateral load transfer, which grow with ay^2 (docs/linear-model.md
+section 2).
 """
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 import pytest
@@ -69,15 +72,35 @@ def test_steady_load_transfer_agrees_with_the_linear_model(fsae):
     assert d_rear == pytest.approx(lin_rear, rel=0.01)
 
 
-@pytest.mark.parametrize("speed_mps, rel", [(15.0, 0.001), (25.0, 0.005)])
-def test_yaw_rate_gain_with_rolling_resistance_under_load_transfer(fsae, speed_mps, rel):
-    """The linear model carries the yaw moment of rolling resistance under lateral load
-    transfer, -(a/R) sum dN d (docs/linear-model.md E15a): without it the linear yaw-rate
-    gain was 0.46 % (15 m/s) and 1.6 % (25 m/s) above the full nonlinear model's; with it
-    0.06 % and 0.44 % (the rest at 25 m/s is not yet accounted for)."""
+@functools.cache
+def _full_gains(speed_mps, delta):
+    """(side slip, yaw rate) per rad of steer of the full fsae-ev after a ``delta`` step."""
+    from evdiff.parameters.vehicle import load_vehicle
+
+    f = simulate(load_vehicle("fsae-ev"), "equal-torque", step(delta, speed_mps=speed_mps, duration_s=8.0)).final()
+    assert abs(f["vx_mps"] - speed_mps) < 1e-3
+    return f["side_slip_rad"] / delta, f["yaw_rate_radps"] / delta
+
+
+@pytest.mark.parametrize("speed_mps, delta", [(15.0, 0.005), (25.0, 0.002)])
+def test_full_model_agrees_with_linear_to_a_tenth_of_a_percent(fsae, speed_mps, delta):
+    """The full nonlinear car (rolling resistance, Ackermann steer) against the linear model
+    with the rolling-resistance yaw moment under load transfer (E15a) and the steered
+    fronts' drag (E15b). Without E15a the linear yaw-rate gain was 0.46 % (15 m/s) and 1.6 %
+    (25 m/s) above the nonlinear one; E15b was a further 0.035 % at every speed
+    (a N_f / (R Calpha_f)). What remains grows with the steer squared (found -0.405, -0.101,
+    -0.025 % at 25 m/s and 5, 2.5, 1.25 mrad): the tyre's curvature and its load sensitivity
+    under the transfer. So the test steers to the same small lateral acceleration, ~0.8 m/s^2,
+    at both speeds (found -0.020 % at 15 m/s, -0.065 % at 25 m/s), and then removes that
+    second-order part with the run at twice the steer (Richardson): the slope at zero steer,
+    which the linear model must match to 0.01 % in side slip and yaw rate (found < 0.001 %)."""
     lin = LinearModel.from_vehicle(fsae, speed_mps)
-    f = simulate(fsae, "equal-torque", step(DELTA, speed_mps=speed_mps, duration_s=8.0)).final()
-    assert f["yaw_rate_radps"] / DELTA == pytest.approx(lin.yaw_rate_per_delta, rel=rel)
+    beta, r = _full_gains(speed_mps, delta)
+    assert r == pytest.approx(lin.yaw_rate_per_delta, rel=1e-3)
+    beta2, r2 = _full_gains(speed_mps, 2.0 * delta)
+    assert abs(r2 / lin.yaw_rate_per_delta - 1) > 2.0 * abs(r / lin.yaw_rate_per_delta - 1)  # it is second order
+    assert (4.0 * r - r2) / 3.0 == pytest.approx(lin.yaw_rate_per_delta, rel=1e-4)
+    assert (4.0 * beta - beta2) / 3.0 == pytest.approx(lin.beta_per_delta, rel=1e-4)
 
 
 def test_linear_and_nonlinear_agree_with_the_inertial_coupling(fsae):

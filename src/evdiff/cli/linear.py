@@ -39,6 +39,8 @@ def _result(lin) -> dict:
         "camber_thrust_rear_N_per_rad": lin.camber_thrust_rear,
         "roll_steer_front_rad_per_rad": lin.roll_steer_front,
         "roll_steer_rear_rad_per_rad": lin.roll_steer_rear,
+        "longitudinal_force_front_N": lin.longitudinal_force_front_N,
+        "longitudinal_force_rear_N": lin.longitudinal_force_rear_N,
         "coefficients": dict(lin.coefficients),
     }
 
@@ -79,7 +81,8 @@ def _print_table(vehicle, models) -> None:
         f"per tyre: C_alpha front {first.cornering_stiffness_front:.0f} N/rad, "
         f"rear {first.cornering_stiffness_rear:.0f} N/rad; C_phi front {first.camber_thrust_front:.0f} N/rad, "
         f"rear {first.camber_thrust_rear:.0f} N/rad; roll steer {first.roll_steer_front:g} / "
-        f"{first.roll_steer_rear:g}; R = {first.wheel_radius_m:g} m", highlight=False, soft_wrap=True)
+        f"{first.roll_steer_rear:g}; straight-running Fx front {first.longitudinal_force_front_N:+.1f} N, "
+        f"rear {first.longitudinal_force_rear_N:+.1f} N; R = {first.wheel_radius_m:g} m", highlight=False, soft_wrap=True)
 
 
 @app.command()

@@ -2,10 +2,12 @@
 E24, E31-E33; derivation and numeric checks in its sections 2-6).
 
 Constant forward speed ``vx``, small angles, one linear tyre per wheel with camber thrust
-and roll steer (E12, E13)::
+and roll steer (E12, E13), and the lateral component of its straight-running longitudinal
+force Fx_i through the wheel's steer (E15b)::
 
     Fy_i    = -Calpha_i alpha_i - Cphi_i phi
     alpha_i = beta + x_i r / vx - s_i delta - Cdelta_i phi        (s_i = 1 front, 0 rear)
+    lateral force on the body: Fy_i + Fx_i (s_i delta + Cdelta_i phi)
 
 The force system is linear in (r, p, beta, phi, delta); its coefficients C_X, D_X, E_X
 (lateral force, yaw moment, roll moment per unit of X, docs/linear-model.md section 3) define
@@ -96,12 +98,16 @@ class LinearModel:
     rolling_resistance_arm_m
         a of the rolling resistance torque a N: under lateral load transfer the outer
         wheels roll with more resistance, a yaw moment -(a/R) sum_axles dN d (E15a).
+    longitudinal_force_front_N, longitudinal_force_rear_N
+        Fx_i per tyre (N, wheel frame, > 0 forward) in straight running at constant speed:
+        drive torque minus rolling resistance over R. Steered by s_i delta + Cdelta_i phi,
+        its lateral component Fx_i (s_i delta + Cdelta_i phi) adds to the tyre's (E15b).
     coupling_sprung_moment_kgm, coupling_sprung_height_m, coupling_sprung_ahead_m
         The inertial roll coupling (docs/model.md E2c, docs/linear-model.md section 5):
         m_s h_s (0: uncoupled, the paper's equations), h_s, and x_s, the sprung mass
         centre's distance ahead of C. With it, ``roll_inertia_kgm2`` is about the sprung
         mass centre and the roll axis adds m_s h_s^2.
-    The last nine default to values that leave them out (from_parameters).
+    The last eleven default to values that leave them out (from_parameters).
     """
 
     mass_kg: float
@@ -133,6 +139,8 @@ class LinearModel:
     coupling_sprung_moment_kgm: float = 0.0
     coupling_sprung_height_m: float = 0.0
     coupling_sprung_ahead_m: float = 0.0
+    longitudinal_force_front_N: float = 0.0
+    longitudinal_force_rear_N: float = 0.0
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -180,6 +188,8 @@ class LinearModel:
         coupling_sprung_moment_kgm: float = 0.0,
         coupling_sprung_height_m: float = 0.0,
         coupling_sprung_ahead_m: float = 0.0,
+        longitudinal_force_front_N: float = 0.0,
+        longitudinal_force_rear_N: float = 0.0,
     ) -> "LinearModel":
         """A model from plain numbers (SI, per-tyre tyre values; see the class docstring).
         Camber thrust, roll steer and the gravity term default to 0 (docs/linear-model.md section 6, case A)."""
@@ -205,6 +215,8 @@ class LinearModel:
             coupling_sprung_moment_kgm=float(coupling_sprung_moment_kgm),
             coupling_sprung_height_m=float(coupling_sprung_height_m),
             coupling_sprung_ahead_m=float(coupling_sprung_ahead_m),
+            longitudinal_force_front_N=float(longitudinal_force_front_N),
+            longitudinal_force_rear_N=float(longitudinal_force_rear_N),
         )
 
     @classmethod
@@ -220,6 +232,7 @@ class LinearModel:
         gravity_roll: bool | None = None,
         roll_coupling: bool = True,
         rolling_resistance_yaw: bool = True,
+        longitudinal_force_lateral: bool = True,
         inertial_coupling: bool | None = None,
         tyre=None,
     ) -> "LinearModel":
@@ -255,6 +268,12 @@ class LinearModel:
             Include the yaw moment of rolling resistance under lateral load transfer (E15a,
             docs/linear-model.md section 3). It is a path by which roll acts on yaw, so
             ``roll_coupling`` False turns it off too; False gives the paper's force system.
+        longitudinal_force_lateral
+            Include the lateral component Fx_i (s_i delta + Cdelta_i phi) of each tyre's
+            straight-running longitudinal force (E15b, docs/linear-model.md section 2): on
+            the steered fronts, the rolling-resistance drag (or, if they are driven, their
+            share of the drive) turned by the steer. ``roll_coupling`` False turns it off too
+            (the classic single-track model); False gives the paper's force system.
         inertial_coupling
             The inertial coupling of the rolling sprung mass to the lateral and yaw equations
             (docs/model.md E2c); None follows ``vehicle.chassis.roll_coupling``. It changes the
@@ -270,6 +289,7 @@ class LinearModel:
         # imported here because it also pulls in the compiled tyre kernels.
         from evdiff.models.vehicle import (
             axle_transfer_per_ay, roll_lever_arms, sprung_height_above_roll_axis, static_loads,
+            trim_torque_per_wheel,
         )
 
         c, s = vehicle.chassis, vehicle.suspension
@@ -309,6 +329,15 @@ class LinearModel:
         inertial = (c.roll_coupling == "inertial" if inertial_coupling is None else inertial_coupling) and roll_coupling
         h_s = sprung_height_above_roll_axis(vehicle)
         lr_s = (c.mass_kg * c.lr_m - c.unsprung_mass_front_kg * c.wheelbase_m) / c.sprung_mass_kg
+        # E15b: each tyre's Fx in straight running, from its spin balance (E19, dw/dt = 0):
+        # (drive torque of the trim - a N) / R, the trim sharing a m g over the driven wheels
+        # (docs/model.md section 3.11); per axle, the mean of its two wheels
+        fx_wheel = [0.0, 0.0, 0.0, 0.0]
+        if longitudinal_force_lateral and roll_coupling:
+            driven, t_trim = vehicle.powertrain.driven_wheels(), trim_torque_per_wheel(vehicle)
+            arm, rw = vehicle.wheels.rolling_resistance_arm_m, vehicle.wheels.radius_m
+            fx_wheel = [((t_trim if w in driven else 0.0) - arm * float(n)) / rw
+                        for w, n in zip(("fl", "fr", "rr", "rl"), loads)]
         return cls.from_parameters(
             mass_kg=c.mass_kg, yaw_inertia_kgm2=c.yaw_inertia_kgm2, roll_inertia_kgm2=c.roll_inertia_kgm2,
             lf_m=c.lf_m, lr_m=c.lr_m, track_front_m=c.track_front_m, track_rear_m=c.track_rear_m,
@@ -329,6 +358,8 @@ class LinearModel:
             coupling_sprung_moment_kgm=c.sprung_mass_kg * h_s if inertial else 0.0,
             coupling_sprung_height_m=h_s if inertial else 0.0,
             coupling_sprung_ahead_m=lr_s - c.lr_m if inertial else 0.0,
+            longitudinal_force_front_N=0.5 * (fx_wheel[0] + fx_wheel[1]),
+            longitudinal_force_rear_N=0.5 * (fx_wheel[2] + fx_wheel[3]),
         )
 
     def with_speed(self, speed_mps: float) -> "LinearModel":
@@ -351,9 +382,13 @@ class LinearModel:
         cphi = (self.camber_thrust_front,) * 2 + (self.camber_thrust_rear,) * 2
         cdel = (self.roll_steer_front,) * 2 + (self.roll_steer_rear,) * 2
         h = (self.lever_arm_front_m,) * 2 + (self.lever_arm_rear_m,) * 2
+        fx = (self.longitudinal_force_front_N,) * 2 + (self.longitudinal_force_rear_N,) * 2
         zeta = (0.0,) * 4  # roll-rate slip lever (baseline: none)
-        # dFy_i/dphi = Calpha_i Cdelta_i - Cphi_i (E12 with E13)
-        g = tuple(ca[i] * cdel[i] - cphi[i] for i in range(4))
+        # dFy_i/dphi = Calpha_i Cdelta_i - Cphi_i (E12 with E13), plus Fx_i Cdelta_i: the
+        # straight-running Fx turned by the roll steer (E15b)
+        g = tuple(ca[i] * cdel[i] - cphi[i] + fx[i] * cdel[i] for i in range(4))
+        # dFy_i/ddelta = s_i (Calpha_i + Fx_i): the tyre's force (E12) and the steered Fx (E15b)
+        gd = tuple(steered[i] * (ca[i] + fx[i]) for i in range(4))
         k_eff = self.roll_stiffness_Nm_per_rad - self.gravity_roll_stiffness_Nm_per_rad
         w = range(4)
         # E15a: rolling resistance under lateral load transfer. The transfer moment of both
@@ -364,23 +399,23 @@ class LinearModel:
         gyro = 2.0 * (self.spin_inertia_front_kgm2 + self.spin_inertia_rear_kgm2) * vx / self.wheel_radius_m
         c_r = -sum(ca[i] * x[i] for i in w) / vx
         c_beta, c_phi = -sum(ca), sum(g)
-        c_delta = sum(steered[i] * ca[i] for i in w)
+        c_delta = sum(gd)
         out = {
             "C_r": -sum(ca[i] * x[i] for i in w) / vx,
             "C_p": -sum(ca[i] * zeta[i] for i in w) / vx,
             "C_beta": -sum(ca),
             "C_phi": sum(g),
-            "C_delta": sum(steered[i] * ca[i] for i in w),
+            "C_delta": c_delta,
             "D_r": -sum(ca[i] * x[i] ** 2 for i in w) / vx,
             "D_p": -sum(ca[i] * x[i] * zeta[i] for i in w) / vx,
             "D_beta": -sum(ca[i] * x[i] for i in w),
             "D_phi": sum(x[i] * g[i] for i in w),
-            "D_delta": sum(steered[i] * ca[i] * x[i] for i in w),
+            "D_delta": sum(gd[i] * x[i] for i in w),
             "E_r": -sum(h[i] * ca[i] * x[i] for i in w) / vx,
             "E_p": -self.roll_damping_Nms_per_rad - sum(h[i] * ca[i] * zeta[i] for i in w) / vx,
             "E_beta": -sum(h[i] * ca[i] for i in w),
             "E_phi": sum(h[i] * g[i] for i in w) - k_eff,
-            "E_delta": sum(steered[i] * h[i] * ca[i] for i in w),
+            "E_delta": sum(h[i] * gd[i] for i in w),
         }
         out["D_r"] -= rr * (k_ay * c_r + gyro)
         out["D_p"] -= rr * (self.roll_damping_Nms_per_rad + k_ay * out["C_p"])
