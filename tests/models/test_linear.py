@@ -67,10 +67,10 @@ def test_case_a_gains():
     lin = case()
     ss = lin.steady_state(1.0)
     assert rel(lin.yaw_rate_per_delta, 9.2542) < 1e-3
-    assert rel(ss["yaw_rate"], 9.2542) < 1e-3
+    assert rel(ss["yaw_rate_radps"], 9.2542) < 1e-3
     assert rel(lin.neutral_yaw_rate_per_delta, 9.6774) < 1e-3
     assert rel(lin.beta_per_delta, 0.15259) < 1e-3
-    assert rel(ss["beta"], 0.15259) < 1e-3
+    assert rel(ss["side_slip_rad"], 0.15259) < 1e-3
     assert rel(lin.roll_per_delta, 0.2400) < 1e-3
     assert rel(lin.beta_per_dFx, -3.557e-6) < 1e-3
     assert rel(lin.yaw_rate_per_dFx, 1.065e-4) < 1e-3
@@ -89,16 +89,16 @@ def test_case_a_beta_zero_and_yaw_rate_feedforward():
     z0, z1, z2, z3, z4 = lin.Z[:5]
     # with the feed-forward dT*, beta = 0 and r/delta = 13.82 1/s (143 % of vx/l)
     held = lin.steady_state(1.0, dFx=lin.dT_star_per_delta / lin.wheel_radius_m)
-    assert abs(held["beta"]) < 1e-12
-    assert rel(held["yaw_rate"], 13.82) < 1e-3
-    assert held["yaw_rate"] / lin.neutral_yaw_rate_per_delta == pytest.approx(1.43, abs=0.005)
+    assert abs(held["side_slip_rad"]) < 1e-12
+    assert rel(held["yaw_rate_radps"], 13.82) < 1e-3
+    assert held["yaw_rate_radps"] / lin.neutral_yaw_rate_per_delta == pytest.approx(1.43, abs=0.005)
     # yaw-rate version: dT = R (Z0 vx/l - Z3)/Z4 = 1033 N m/rad, beta then 0.138 delta
     dT_r = lin.wheel_radius_m * (z0 * lin.neutral_yaw_rate_per_delta - z3) / z4
     assert rel(dT_r, 1033.0) < 1e-3
     assert rel(dT_r * DEG, 18.0) < 2e-3
     ss = lin.steady_state(1.0, dFx=dT_r / lin.wheel_radius_m)
-    assert rel(ss["yaw_rate"], lin.neutral_yaw_rate_per_delta) < 1e-12
-    assert ss["beta"] == pytest.approx(0.138, abs=5e-4)
+    assert rel(ss["yaw_rate_radps"], lin.neutral_yaw_rate_per_delta) < 1e-12
+    assert ss["side_slip_rad"] == pytest.approx(0.138, abs=5e-4)
 
 
 def test_case_b_gravity_changes_only_roll():
@@ -160,9 +160,9 @@ def test_solve_equals_z_formulas_fsae(fsae, vx):
     for delta, dfx in [(1.0, 0.0), (0.0, 1.0), (0.05, 300.0)]:
         ss = lin.steady_state(delta, dfx)
         z = lin.Z
-        assert rel(ss["beta"], (z[1] * delta + z[2] * dfx) / z[0]) < 1e-9  # E17
-        assert rel(ss["yaw_rate"], (z[3] * delta + z[4] * dfx) / z[0]) < 1e-9  # E31
-        assert rel(ss["roll"], (z[5] * delta + z[6] * dfx) / z[0]) < 1e-9
+        assert rel(ss["side_slip_rad"], (z[1] * delta + z[2] * dfx) / z[0]) < 1e-9  # E17
+        assert rel(ss["yaw_rate_radps"], (z[3] * delta + z[4] * dfx) / z[0]) < 1e-9  # E31
+        assert rel(ss["roll_rad"], (z[5] * delta + z[6] * dfx) / z[0]) < 1e-9
 
 
 @pytest.mark.parametrize("lin", [
@@ -172,13 +172,13 @@ def test_solve_equals_z_formulas_fsae(fsae, vx):
 ], ids=["case-A", "camber-roll-steer-unequal-levers"])
 def test_solve_equals_z_formulas_generic(lin):
     ss = lin.steady_state(1.0)
-    assert rel(ss["beta"], lin.beta_per_delta) < 1e-9
-    assert rel(ss["yaw_rate"], lin.yaw_rate_per_delta) < 1e-9
-    assert rel(ss["roll"], lin.roll_per_delta) < 1e-9
+    assert rel(ss["side_slip_rad"], lin.beta_per_delta) < 1e-9
+    assert rel(ss["yaw_rate_radps"], lin.yaw_rate_per_delta) < 1e-9
+    assert rel(ss["roll_rad"], lin.roll_per_delta) < 1e-9
     ss = lin.steady_state(0.0, 1.0)
-    assert rel(ss["beta"], lin.beta_per_dFx) < 1e-9
-    assert rel(ss["yaw_rate"], lin.yaw_rate_per_dFx) < 1e-9
-    assert rel(ss["roll"], lin.roll_per_dFx) < 1e-9
+    assert rel(ss["side_slip_rad"], lin.beta_per_dFx) < 1e-9
+    assert rel(ss["yaw_rate_radps"], lin.yaw_rate_per_dFx) < 1e-9
+    assert rel(ss["roll_rad"], lin.roll_per_dFx) < 1e-9
 
 
 @pytest.mark.parametrize("vx", [5.0, 15.0, 30.0])
@@ -189,9 +189,9 @@ def test_state_space_dc_gain_equals_steady_state(fsae, vx):
     dc = d - c @ np.linalg.solve(a, b)
     for col, (delta, dfx) in enumerate([(1.0, 0.0), (0.0, 1.0)]):
         ss = lin.steady_state(delta, dfx)
-        np.testing.assert_allclose(dc[:3, col], [ss["beta"], ss["yaw_rate"], ss["roll"]], rtol=1e-9)
+        np.testing.assert_allclose(dc[:3, col], [ss["side_slip_rad"], ss["yaw_rate_radps"], ss["roll_rad"]], rtol=1e-9)
         # in steady state ay = vx r
-        assert rel(dc[3, col], vx * ss["yaw_rate"]) < 1e-9
+        assert rel(dc[3, col], vx * ss["yaw_rate_radps"]) < 1e-9
     np.testing.assert_allclose(lin.eigenvalues, np.linalg.eigvals(a))
 
 

@@ -205,7 +205,7 @@ def schedule(vehicle, **weights) -> np.ndarray:
         k, _, _ = design(lin, **weights)
         ff = lin.dT_star_per_delta
         eq = lin.steady_state(1.0, ff / lin.wheel_radius_m)  # beta = 0 there (E24)
-        rows.append([float(v), *k, ff, eq["yaw_rate"], eq["roll"]])
+        rows.append([float(v), *k, ff, eq["yaw_rate_radps"], eq["roll_rad"]])
     out = np.array(rows, dtype=np.float64)
     out.flags.writeable = False
     return out

@@ -489,7 +489,7 @@ def physics_section(vehicle, runs, results, sens, label: str | None = None) -> l
 
     # (c) zero side slip fixes the yaw rate (E17, E31)
     dfx = lin.dT_star_per_delta / vehicle.wheels.radius_m
-    r_beta0 = lin.steady_state(1.0, dfx)["yaw_rate"] / lin.neutral_yaw_rate_per_delta
+    r_beta0 = lin.steady_state(1.0, dfx)["yaw_rate_radps"] / lin.neutral_yaw_rate_per_delta
     pid = {sc: _ratio(_row(runs, sc, PROPOSED)) for sc in steps}
     ack = {sc: _ratio(_row(runs, sc, "ackermann")) for sc in steps}
     lines += [

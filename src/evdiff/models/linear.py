@@ -522,9 +522,11 @@ class LinearModel:
         return self.load_transfer(r, phi, self.speed_mps * r)
 
     def steady_state(self, delta: float, dFx: float = 0.0) -> dict[str, float]:
-        """Steady (beta, yaw_rate, roll) for constant steer ``delta`` (rad) and force
-        difference ``dFx`` (N, right - left), solving the 3x3 system E16 with numpy
-        (docs/linear-model.md section 4; the Z formulas give the same to rounding)."""
+        """The steady side slip, yaw rate and roll for constant steer ``delta`` (rad) and
+        force difference ``dFx`` (N, right - left), solving the 3x3 system E16 with numpy
+        (docs/linear-model.md section 4; the Z formulas give the same to rounding). Keyed by
+        the state names of :data:`STATE_NAMES`: ``side_slip_rad``, ``yaw_rate_radps``,
+        ``roll_rad`` (in steady state the roll rate is 0)."""
         k = self.coefficients
         mv = self.mass_kg * self.speed_mps
         a = np.array([
@@ -538,7 +540,7 @@ class LinearModel:
             k["E_delta"] * delta,
         ])
         r, beta, phi = np.linalg.solve(a, b)
-        return {"beta": float(beta), "yaw_rate": float(r), "roll": float(phi)}
+        return {"side_slip_rad": float(beta), "yaw_rate_radps": float(r), "roll_rad": float(phi)}
 
     # ------------------------------------------------------------------ dynamics
     def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
