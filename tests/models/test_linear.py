@@ -67,10 +67,10 @@ def test_case_a_gains():
     lin = case()
     ss = lin.steady_state(1.0)
     assert rel(lin.yaw_rate_per_delta, 9.2542) < 1e-3
-    assert rel(ss["yaw_rate"], 9.2542) < 1e-3
+    assert rel(ss["yaw_rate_radps"], 9.2542) < 1e-3
     assert rel(lin.neutral_yaw_rate_per_delta, 9.6774) < 1e-3
     assert rel(lin.beta_per_delta, 0.15259) < 1e-3
-    assert rel(ss["beta"], 0.15259) < 1e-3
+    assert rel(ss["side_slip_rad"], 0.15259) < 1e-3
     assert rel(lin.roll_per_delta, 0.2400) < 1e-3
     assert rel(lin.beta_per_dFx, -3.557e-6) < 1e-3
     assert rel(lin.yaw_rate_per_dFx, 1.065e-4) < 1e-3
@@ -89,16 +89,16 @@ def test_case_a_beta_zero_and_yaw_rate_feedforward():
     z0, z1, z2, z3, z4 = lin.Z[:5]
     # with the feed-forward dT*, beta = 0 and r/delta = 13.82 1/s (143 % of vx/l)
     held = lin.steady_state(1.0, dFx=lin.dT_star_per_delta / lin.wheel_radius_m)
-    assert abs(held["beta"]) < 1e-12
-    assert rel(held["yaw_rate"], 13.82) < 1e-3
-    assert held["yaw_rate"] / lin.neutral_yaw_rate_per_delta == pytest.approx(1.43, abs=0.005)
+    assert abs(held["side_slip_rad"]) < 1e-12
+    assert rel(held["yaw_rate_radps"], 13.82) < 1e-3
+    assert held["yaw_rate_radps"] / lin.neutral_yaw_rate_per_delta == pytest.approx(1.43, abs=0.005)
     # yaw-rate version: dT = R (Z0 vx/l - Z3)/Z4 = 1033 N m/rad, beta then 0.138 delta
     dT_r = lin.wheel_radius_m * (z0 * lin.neutral_yaw_rate_per_delta - z3) / z4
     assert rel(dT_r, 1033.0) < 1e-3
     assert rel(dT_r * DEG, 18.0) < 2e-3
     ss = lin.steady_state(1.0, dFx=dT_r / lin.wheel_radius_m)
-    assert rel(ss["yaw_rate"], lin.neutral_yaw_rate_per_delta) < 1e-12
-    assert ss["beta"] == pytest.approx(0.138, abs=5e-4)
+    assert rel(ss["yaw_rate_radps"], lin.neutral_yaw_rate_per_delta) < 1e-12
+    assert ss["side_slip_rad"] == pytest.approx(0.138, abs=5e-4)
 
 
 def test_case_b_gravity_changes_only_roll():
@@ -160,9 +160,9 @@ def test_solve_equals_z_formulas_fsae(fsae, vx):
     for delta, dfx in [(1.0, 0.0), (0.0, 1.0), (0.05, 300.0)]:
         ss = lin.steady_state(delta, dfx)
         z = lin.Z
-        assert rel(ss["beta"], (z[1] * delta + z[2] * dfx) / z[0]) < 1e-9  # E17
-        assert rel(ss["yaw_rate"], (z[3] * delta + z[4] * dfx) / z[0]) < 1e-9  # E31
-        assert rel(ss["roll"], (z[5] * delta + z[6] * dfx) / z[0]) < 1e-9
+        assert rel(ss["side_slip_rad"], (z[1] * delta + z[2] * dfx) / z[0]) < 1e-9  # E17
+        assert rel(ss["yaw_rate_radps"], (z[3] * delta + z[4] * dfx) / z[0]) < 1e-9  # E31
+        assert rel(ss["roll_rad"], (z[5] * delta + z[6] * dfx) / z[0]) < 1e-9
 
 
 @pytest.mark.parametrize("lin", [
@@ -172,13 +172,13 @@ def test_solve_equals_z_formulas_fsae(fsae, vx):
 ], ids=["case-A", "camber-roll-steer-unequal-levers"])
 def test_solve_equals_z_formulas_generic(lin):
     ss = lin.steady_state(1.0)
-    assert rel(ss["beta"], lin.beta_per_delta) < 1e-9
-    assert rel(ss["yaw_rate"], lin.yaw_rate_per_delta) < 1e-9
-    assert rel(ss["roll"], lin.roll_per_delta) < 1e-9
+    assert rel(ss["side_slip_rad"], lin.beta_per_delta) < 1e-9
+    assert rel(ss["yaw_rate_radps"], lin.yaw_rate_per_delta) < 1e-9
+    assert rel(ss["roll_rad"], lin.roll_per_delta) < 1e-9
     ss = lin.steady_state(0.0, 1.0)
-    assert rel(ss["beta"], lin.beta_per_dFx) < 1e-9
-    assert rel(ss["yaw_rate"], lin.yaw_rate_per_dFx) < 1e-9
-    assert rel(ss["roll"], lin.roll_per_dFx) < 1e-9
+    assert rel(ss["side_slip_rad"], lin.beta_per_dFx) < 1e-9
+    assert rel(ss["yaw_rate_radps"], lin.yaw_rate_per_dFx) < 1e-9
+    assert rel(ss["roll_rad"], lin.roll_per_dFx) < 1e-9
 
 
 @pytest.mark.parametrize("vx", [5.0, 15.0, 30.0])
@@ -189,9 +189,9 @@ def test_state_space_dc_gain_equals_steady_state(fsae, vx):
     dc = d - c @ np.linalg.solve(a, b)
     for col, (delta, dfx) in enumerate([(1.0, 0.0), (0.0, 1.0)]):
         ss = lin.steady_state(delta, dfx)
-        np.testing.assert_allclose(dc[:3, col], [ss["beta"], ss["yaw_rate"], ss["roll"]], rtol=1e-9)
+        np.testing.assert_allclose(dc[:3, col], [ss["side_slip_rad"], ss["yaw_rate_radps"], ss["roll_rad"]], rtol=1e-9)
         # in steady state ay = vx r
-        assert rel(dc[3, col], vx * ss["yaw_rate"]) < 1e-9
+        assert rel(dc[3, col], vx * ss["yaw_rate_radps"]) < 1e-9
     np.testing.assert_allclose(lin.eigenvalues, np.linalg.eigvals(a))
 
 
@@ -207,7 +207,7 @@ def _bicycle(lin: LinearModel, cf_axle: float, cr_axle: float) -> tuple[float, f
 
 @pytest.mark.parametrize("vx", [8.0, 15.0, 25.0])
 def test_no_camber_no_roll_steer_roll_model_drops_out(fsae, vx):
-    opts = dict(camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False)
+    opts = dict(camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False, longitudinal_force_lateral=False)
     ref = LinearModel.from_vehicle(fsae, vx, **opts)
     assert ref.coefficients["C_phi"] == 0 and ref.coefficients["D_phi"] == 0
     variants = [
@@ -253,7 +253,8 @@ def test_roll_coupling_off_is_single_track(fsae):
     assert lin.roll_steer_front == lin.roll_steer_rear == 0
     # E_phi from the roll spring (and the gravity term the vehicle enables) only
     assert k["E_phi"] == pytest.approx(-(lin.roll_stiffness_Nm_per_rad - lin.gravity_roll_stiffness_Nm_per_rad))
-    same = LinearModel.from_vehicle(fsae, 15.0, camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False)
+    same = LinearModel.from_vehicle(fsae, 15.0, camber_thrust=False, roll_steer=False, rolling_resistance_yaw=False,
+                                 longitudinal_force_lateral=False)
     assert lin == same
 
 
@@ -278,6 +279,15 @@ def test_from_vehicle_values(fsae):
     assert LinearModel.from_vehicle(fsae, 15.0, gravity_roll=False).gravity_roll_stiffness_Nm_per_rad == 0
     assert lin.wheel_radius_m == fsae.wheels.radius_m
     assert lin.roll_steer_front == s.roll_steer_front_rad_per_rad
+    # E15b: straight running at constant speed, sum Fx = 0; the undriven fronts carry only
+    # their rolling-resistance drag a N / R, which the steer turns into a lateral force
+    arm, rw = fsae.wheels.rolling_resistance_arm_m, fsae.wheels.radius_m
+    assert lin.longitudinal_force_front_N == pytest.approx(-arm * fz[0] / rw, rel=1e-12)
+    assert 2 * lin.longitudinal_force_front_N + 2 * lin.longitudinal_force_rear_N == pytest.approx(0.0, abs=1e-9)
+    assert lin.coefficients["C_delta"] == pytest.approx(2 * (lin.cornering_stiffness_front + lin.longitudinal_force_front_N))
+    off = LinearModel.from_vehicle(fsae, 15.0, longitudinal_force_lateral=False)
+    assert off.longitudinal_force_front_N == off.longitudinal_force_rear_N == 0
+    assert off.coefficients["C_delta"] == pytest.approx(2 * lin.cornering_stiffness_front, rel=1e-12)
 
 
 def test_from_vehicle_roll_steer_and_overrides(fsae):
@@ -287,7 +297,9 @@ def test_from_vehicle_roll_steer_and_overrides(fsae):
     assert (lin.cornering_stiffness_front, lin.cornering_stiffness_rear) == (25e3, 27e3)
     assert (lin.roll_steer_front, lin.roll_steer_rear) == (-0.05, 0.03)
     k = lin.coefficients
-    expected = 2 * (25e3 * -0.05 - lin.camber_thrust_front) + 2 * (27e3 * 0.03 - lin.camber_thrust_rear)
+    # E12-E13 with E15b: the straight-running Fx of each tyre turns with its roll steer too
+    fx_f, fx_r = lin.longitudinal_force_front_N, lin.longitudinal_force_rear_N
+    expected = 2 * ((25e3 + fx_f) * -0.05 - lin.camber_thrust_front) + 2 * ((27e3 + fx_r) * 0.03 - lin.camber_thrust_rear)
     assert k["C_phi"] == pytest.approx(expected)
     assert LinearModel.from_vehicle(car, 15.0, roll_steer=False).roll_steer_front == 0
     with pytest.raises(EvdiffInputError, match="cornering_stiffness_front"):
