@@ -280,17 +280,29 @@ def stepper(plant, driver, sense=None):
 def closed_loop(plant, driver, control, sense=None):
     """The compiled loop of ``plant``, ``driver`` and a compiled controller step
     ``control(cp, cs, vp, meas, cmd)`` (seeing the car through ``sense``, see
-    :func:`stepper`): the stepper's two halves around the controller."""
+    :func:`stepper`): the stepper's two halves around the controller.
+
+    It runs a *batch* of runs: every argument has one more leading axis than a run's own
+    array, and run ``b`` owns row ``b`` of each (its state, parameters, settings, log,
+    status). The runs go one after the other, each through the same begin / control /
+    finish as alone, so a run's numbers do not depend on the batch it is in; a run that
+    ends early (lost, stopped) just ends, and the next begins. A run alone is a batch of
+    one (:func:`run_compiled`), so there is one compiled loop per combination, not two
+    (:mod:`evdiff.simulation.batch` packs the batches)."""
     begin, finish, _ = stepper(plant, driver) if sense is None else stepper(plant, driver, sense)
 
     @njit
-    def run(x, u, aux, dx, work, drv, meas, cmd, vp, tp, rp, dp, cp, cs, lim, cfg, log, status, sp, ss, ep, es):
-        k = 0
-        while begin(k, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status, sp, ss, ep, es):
-            control(cp, cs, vp, meas, cmd)
-            if not finish(k, x, u, aux, dx, work, cmd, meas, vp, tp, rp, cfg, log, status):
-                break
-            k += 1
+    def run(X, U, AUX, DX, WORK, DRV, MEAS, CMD, VP, TP, RP, DP, CP, CS, LIM, CFG, LOG, STATUS, SP, SS, EP, ES):
+        for b in range(X.shape[0]):
+            x, u, aux, dx, work, drv, meas, cmd = X[b], U[b], AUX[b], DX[b], WORK[b], DRV[b], MEAS[b], CMD[b]
+            vp, tp, rp, dp, cp, cs, lim, cfg = VP[b], TP[b], RP[b], DP[b], CP[b], CS[b], LIM[b], CFG[b]
+            log, status, sp, ss, ep, es = LOG[b], STATUS[b], SP[b], SS[b], EP[b], ES[b]
+            k = 0
+            while begin(k, x, u, aux, dx, drv, meas, vp, tp, rp, dp, lim, cfg, log, status, sp, ss, ep, es):
+                control(cp, cs, vp, meas, cmd)
+                if not finish(k, x, u, aux, dx, work, cmd, meas, vp, tp, rp, cfg, log, status):
+                    break
+                k += 1
 
     return run
 
@@ -385,10 +397,16 @@ class Stepper:
 
 def run_compiled(plant, driver, control, ws: Workspace, vp, tp, rp, dp, cp, cs, lim, cfg,
                  sensing: Sensing = NO_SENSING) -> None:
-    """The whole run in the compiled loop."""
+    """The whole run in the compiled loop (a batch of one: each array as its only row)."""
+    run_batch(plant, driver, control, sensing.kernel,
+              *(a[None] for a in (ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, rp, dp, cp,
+                                  cs, lim, cfg, ws.log, ws.status, sensing.sp, sensing.ss, sensing.ep, sensing.es)))
+
+
+def run_batch(plant, driver, control, sense, *arrays) -> None:
+    """Run the batch held by ``arrays`` (the 22 stacked arrays of :func:`closed_loop`'s
+    ``run``, in its order) in the compiled loop of the combination."""
     # the cached loop without sensing is keyed on three arguments (as every caller asks for it)
-    run = closed_loop(plant, driver, control) if sensing.kernel is None else closed_loop(plant, driver, control,
-                                                                                         sensing.kernel)
+    run = closed_loop(plant, driver, control) if sense is None else closed_loop(plant, driver, control, sense)
     with compile_notice(run, "the closed loop of this car, driver and controller"):
-        run(ws.x, ws.u, ws.aux, ws.dx, ws.work, ws.drv, ws.meas, ws.cmd, vp, tp, rp, dp, cp, cs, lim, cfg, ws.log,
-            ws.status, sensing.sp, sensing.ss, sensing.ep, sensing.es)
+        run(*arrays)

@@ -1,0 +1,116 @@
+"""Many runs through one compiled loop: :func:`solve_batch`.
+
+Runs that share a plant, a driver and a controller kernel (and the sensing kernel, if they
+sense) differ only in their arrays: parameters, initial state, settings, log. The compiled
+loop (:func:`evdiff.simulation.loop.closed_loop`) takes a batch of them, row ``b`` of each
+stacked array being run ``b``'s own, and runs them one after the other through the same
+begin / control / finish as a run alone; a run alone *is* a batch of one. So a run's
+numbers (every logged value, its status, its Runge-Kutta steps) are those of
+``Simulation.solve()`` to the bit, whatever batch it is in, and a run that ends early (lost
+stability, stopped) just ends: the next run of the batch begins.
+
+What a batch saves is Python's work per run around the loop (one call into the compiled
+code, one set of allocations per batch); what it cannot save is the loop itself, the same
+work per run as alone. docs/sweeps.md gives the measured breakdown.
+
+Grouping. Runs are batched together when their combination (plant, driver, controller
+kernel, sensing kernel) is the same object and every array has the same shape (a kernel may
+read an array's length, so nothing is padded); any other run makes a batch of its own. A
+run with a Python controller (no compiled kernel) is solved alone, as before.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from evdiff.simulation.loop import Workspace, run_batch
+from evdiff.simulation.simulation import Simulation
+from evdiff.solution import Solution
+
+DEFAULT_BATCH_SIZE = 16
+"""Runs per compiled call, by default (chosen: benchmarks/sweep_batch.py measured the
+throughput flat from 8 runs on; a batch's logs are allocated together, so it also bounds the
+memory held: 16 runs of 6 s at 1 kHz are ~45 MiB)."""
+
+MAX_BATCH_LOG_BYTES = 256 << 20
+"""Largest log memory of one batch (chosen, 256 MiB: a sweep worker on a 2-core machine
+with a few GiB keeps well clear of it); longer runs go in smaller batches, down to one."""
+
+
+class _RunView(Workspace):
+    """Run ``b``'s rows of a batch's stacked arrays, seen as that run's :class:`Workspace`
+    (what :meth:`Simulation.solution` reads)."""
+
+    def __init__(self, arrays: dict, b: int):  # noqa: D107 - no allocation: views of the batch
+        for name, a in arrays.items():
+            setattr(self, name, a[b])
+
+
+_WS_FIELDS = ("x", "u", "aux", "dx", "work", "drv", "meas", "cmd")
+_RUN_FIELDS = ("vp", "tp", "rp", "dp", "cp", "cs", "lim", "cfg")
+_SENSE_FIELDS = ("sp", "ss", "ep", "es")
+
+
+def _prepared(sim: Simulation) -> dict:
+    """What one compiled run of ``sim`` needs, as ``Simulation.solve`` prepares it: the
+    controller reset, the workspace from the initial state, the settings and the sensing."""
+    c = sim.controller
+    c.reset(vehicle=sim.vehicle, sample_time_s=sim.ts, trim_torque_Nm=sim.trim_torque_Nm)
+    sensing = sim._sensing()
+    ws = Workspace(sim.initial_state(), 0, len(sim.logged))  # no log: the batch allocates it
+    arrays = {n: getattr(ws, n) for n in _WS_FIELDS}
+    arrays.update(vp=sim.vp, tp=sim.tp, rp=sim.rp, dp=sim.dp, cp=c.cp, cs=c.cs, lim=sim.lim, cfg=sim.settings(),
+                  status=ws.status, **{n: getattr(sensing, n) for n in _SENSE_FIELDS})
+    key = (sim.plant, sim.scenario.drive, c.kernel, sensing.kernel, len(sim.logged), sim.samples // sim.log_every + 2,
+           tuple((n, a.shape) for n, a in arrays.items()))
+    return {"key": key, "arrays": arrays, "sensing": sensing.kernel, "log_rows": key[5]}
+
+
+def solve_batch(sims: Sequence[Simulation], batch_size: int = DEFAULT_BATCH_SIZE) -> list[Solution]:
+    """The :class:`~evdiff.solution.Solution` of every simulation of ``sims``, in order, each
+    identical to its ``sim.solve()`` (``wall_time_s``: its share of its batch's time).
+    Runs of one combination go through the compiled loop ``batch_size`` at a time (fewer if
+    their logs would pass :data:`MAX_BATCH_LOG_BYTES`); a Python controller's run is solved
+    alone. An error in one simulation (its controller refuses the car, ...) is raised."""
+    if int(batch_size) < 1:
+        raise ValueError(f"batch_size must be >= 1, got {batch_size!r}")
+    out: list[Solution | None] = [None] * len(sims)
+    groups: dict = {}
+    for i, sim in enumerate(sims):
+        if sim.controller is None or not sim.compiled:
+            out[i] = sim.solve()
+            continue
+        t0 = time.perf_counter()
+        prep = _prepared(sim)
+        prep["prep_s"] = time.perf_counter() - t0
+        groups.setdefault(prep["key"], []).append((i, prep))
+    for key, members in groups.items():
+        row_bytes = key[4] * key[5] * 8
+        size = max(1, min(int(batch_size), MAX_BATCH_LOG_BYTES // max(row_bytes, 1)))
+        for start in range(0, len(members), size):
+            part = members[start:start + size]
+            for (i, _), sol in zip(part, _run_part(sims, part)):
+                out[i] = sol
+    return out
+
+
+def _run_part(sims, part) -> list[Solution]:
+    """One compiled call over the runs of ``part`` (same key); their Solutions."""
+    t0 = time.perf_counter()
+    first = part[0][1]
+    arrays = {n: np.stack([p["arrays"][n] for _, p in part]) for n in first["arrays"]}
+    arrays["log"] = np.empty((len(part), first["log_rows"], first["key"][4]))
+    sim0 = sims[part[0][0]]
+    run_batch(sim0.plant, sim0.scenario.drive, sim0.controller.kernel, first["sensing"],
+              *(arrays[n] for n in (*_WS_FIELDS, *_RUN_FIELDS, "log", "status", *_SENSE_FIELDS)))
+    share = (time.perf_counter() - t0) / len(part)
+    sols = []
+    for b, (i, p) in enumerate(part):
+        sim = sims[i]
+        view = _RunView(arrays, b)
+        sim.controller.cs[:] = view.cs  # the controller's state at the end, as after solve()
+        sols.append(sim.solution(view, p["prep_s"] + share))
+    return sols
