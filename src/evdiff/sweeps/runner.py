@@ -72,19 +72,35 @@ def build_simulation(context: dict, run: dict):
 def run_one(context: dict, run: dict) -> dict:
     """Run one sweep run; returns its row. An exception becomes the row's ``error``
     ("Type: message") and leaves the metrics empty: a failing run never stops a sweep."""
+    t0 = time.perf_counter()
+    try:
+        sol = build_simulation(context, run).solve()
+    except Exception as exc:  # noqa: BLE001 - recorded, by design
+        return _error_row(run, exc, t0)
+    return _row(run, sol, t0)
+
+
+def _row(run: dict, sol, t0: float, before_s: float = 0.0) -> dict:
+    """The row of a run solved into ``sol``: its inputs, metrics and Runge-Kutta steps
+    (an error in the metrics becomes its error row); ``wall_time_s`` is the time since
+    ``t0`` and ``before_s``."""
     from evdiff.metrics import compute_metrics
 
-    t0 = time.perf_counter()
     row = {"run_id": run["run_id"], "run_index": run["run_index"], "controller": run["controller"],
            "sample": run["sample"], **run["params"]}
     try:
-        sol = build_simulation(context, run).solve()
         row.update(compute_metrics(sol))
         row["rk_steps"] = int(sol.rk_steps)
         row["error"] = None
     except Exception as exc:  # noqa: BLE001 - recorded, by design
-        msg = str(exc).strip() or repr(exc)
-        row = failed_row(run, f"{type(exc).__name__}: {msg}")
+        row = _error_row(run, exc, t0)
+    row["wall_time_s"] = before_s + time.perf_counter() - t0
+    return row
+
+
+def _error_row(run: dict, exc: BaseException, t0: float) -> dict:
+    msg = str(exc).strip() or repr(exc)
+    row = failed_row(run, f"{type(exc).__name__}: {msg}")
     row["wall_time_s"] = time.perf_counter() - t0
     return row
 
@@ -97,9 +113,41 @@ def failed_row(run: dict, error: str) -> dict:
             "window_complete": False, "rk_steps": 0, "wall_time_s": 0.0}
 
 
-def run_chunk(context: dict, runs: list[dict]) -> list[dict]:
-    """Run a chunk of runs one after the other (one executor task)."""
-    return [run_one(context, r) for r in runs]
+def run_chunk(context: dict, runs: list[dict], batch_size: int | None = None) -> list[dict]:
+    """Run a chunk of runs (one executor task); their rows, in order.
+
+    The runs are built one by one, then go through the compiled loop ``batch_size`` at a
+    time per combination of plant, driver and controller
+    (:func:`evdiff.simulation.batch.solve_batch`; default
+    :data:`~evdiff.simulation.batch.DEFAULT_BATCH_SIZE`; a Python controller's run alone);
+    ``batch_size`` 1 makes each run alone (:func:`run_one`). Either way a run's row is the
+    same, its ``wall_time_s`` aside (in a batch: its build, its share of the batch's loop
+    and its metrics): a run that fails to build gets its error row, one that loses
+    stability its metrics."""
+    from evdiff.simulation.batch import DEFAULT_BATCH_SIZE, solve_batch
+
+    size = DEFAULT_BATCH_SIZE if batch_size is None else int(batch_size)
+    if size <= 1:
+        return [run_one(context, r) for r in runs]
+    rows: list = [None] * len(runs)
+    built = []
+    for i, run in enumerate(runs):
+        t0 = time.perf_counter()
+        try:
+            sim = build_simulation(context, run)
+        except Exception as exc:  # noqa: BLE001 - recorded, by design
+            rows[i] = _error_row(run, exc, t0)
+            continue
+        built.append((i, sim, time.perf_counter() - t0))
+    try:
+        sols = solve_batch([sim for _, sim, _ in built], batch_size=size)
+    except Exception:  # noqa: BLE001 - a run raised (a Python controller's bad torque...): each alone,
+        for i, _, _ in built:  # so the error lands in the row of the run that raised, as without batching
+            rows[i] = run_one(context, runs[i])
+        return rows
+    for (i, _, build_s), sol in zip(built, sols):
+        rows[i] = _row(runs[i], sol, time.perf_counter(), build_s + sol.wall_time_s)
+    return rows
 
 
 def warm_up() -> float:

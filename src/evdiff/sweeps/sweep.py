@@ -121,7 +121,8 @@ class Sweep:
 
     def run(self, out_dir, executor: str | Executor = "processes", workers: int | None = None,
             scheduler: str | None = None, progress: bool | None = None, chunk_size: int | None = None,
-            on_chunk=None, console=None, durable: bool = False, timeout_s: float = DEFAULT_DASK_TIMEOUT_S):
+            on_chunk=None, console=None, durable: bool = False, timeout_s: float = DEFAULT_DASK_TIMEOUT_S,
+            batch_size: int | None = None):
         """Run the runs ``out_dir`` does not hold yet and return this spec's results
         (one row per run, in spec order) as a pandas DataFrame.
 
@@ -132,7 +133,10 @@ class Sweep:
         ``progress``: a rich progress bar on stderr (default: when stderr is a terminal).
         ``on_chunk(info)``: called after each stored chunk (info: chunk, rows, path,
         computed, to_run). ``durable``: fsync each part file (see
-        :class:`~evdiff.sweeps.store.ResultStore`).
+        :class:`~evdiff.sweeps.store.ResultStore`). ``batch_size``: runs of a chunk that
+        share a car's model, driver and controller go through the compiled loop this many at
+        a time (default :data:`~evdiff.simulation.batch.DEFAULT_BATCH_SIZE`; 1: one by one);
+        the rows are the same either way (:func:`~evdiff.sweeps.runner.run_chunk`).
 
         ``out_dir`` is locked while the call runs: a second sweep into it raises
         :class:`~evdiff.sweeps.store.StoreLockedError`. The call's :class:`SweepSummary`
@@ -146,13 +150,14 @@ class Sweep:
         store.lock()
         try:
             self._run_locked(store, executor, workers, scheduler, progress, chunk_size, on_chunk, console,
-                             timeout_s)
+                             timeout_s, batch_size)
         finally:
             store.unlock()
         self.summary.wall_s = time.perf_counter() - t_start
         return self.results(out_dir)
 
-    def _run_locked(self, store, executor, workers, scheduler, progress, chunk_size, on_chunk, console, timeout_s):
+    def _run_locked(self, store, executor, workers, scheduler, progress, chunk_size, on_chunk, console, timeout_s,
+                    batch_size=None):
         store.clean_temporaries()
         store.migrate_legacy_spec()
         done = store.done_ids()
@@ -200,7 +205,7 @@ class Sweep:
                 def tasks():
                     for key, chunk in chunks:
                         held[key] = chunk
-                        yield key, (ctx, chunk)
+                        yield key, (ctx, chunk, batch_size)
 
                 for key, res in ex.run_tasks(run_chunk, tasks()):
                     chunk = held.pop(key)
