@@ -9,9 +9,12 @@ numbers (every logged value, its status, its Runge-Kutta steps) are those of
 ``Simulation.solve()`` to the bit, whatever batch it is in, and a run that ends early (lost
 stability, stopped) just ends: the next run of the batch begins.
 
-What a batch saves is Python's work per run around the loop (one call into the compiled
-code, one set of allocations per batch); what it cannot save is the loop itself, the same
-work per run as alone. docs/sweeps.md gives the measured breakdown.
+What a batch saves is Python's work per run around the loop: one call into the compiled
+code per batch, one log buffer per combination reused by its batches (a run alone allocates
+its log and pays the page faults of writing it), and each run's log handed to its Solution
+in column order, which the metrics read ~40 % faster than a row-ordered log (the values are
+the same; only the memory order differs). What it cannot save is the loop itself, the same
+work per run as alone: docs/sweeps.md gives the measured breakdown.
 
 Grouping. Runs are batched together when their combination (plant, driver, controller
 kernel, sensing kernel) is the same object and every array has the same shape (a kernel may
@@ -26,14 +29,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from evdiff.models.layout import ST_ROWS
 from evdiff.simulation.loop import Workspace, run_batch
 from evdiff.simulation.simulation import Simulation
 from evdiff.solution import Solution
 
 DEFAULT_BATCH_SIZE = 16
-"""Runs per compiled call, by default (chosen: benchmarks/sweep_batch.py measured the
-throughput flat from 8 runs on; a batch's logs are allocated together, so it also bounds the
-memory held: 16 runs of 6 s at 1 kHz are ~45 MiB)."""
+"""Runs per compiled call, by default (chosen: what a batch saves is per run, so it is all
+there from a few runs on (benchmarks/sweep_batch.py); a bigger batch only holds a bigger
+log buffer, ~45 MiB for 16 runs of 6 s at 1 kHz)."""
 
 MAX_BATCH_LOG_BYTES = 256 << 20
 """Largest log memory of one batch (chosen, 256 MiB: a sweep worker on a 2-core machine
@@ -42,11 +46,19 @@ with a few GiB keeps well clear of it); longer runs go in smaller batches, down 
 
 class _RunView(Workspace):
     """Run ``b``'s rows of a batch's stacked arrays, seen as that run's :class:`Workspace`
-    (what :meth:`Simulation.solution` reads)."""
+    (what :meth:`Simulation.solution` reads); its log rows are copied out of the batch's
+    log buffer, in column order (Fortran): the metrics read the log column by column,
+    ~40 % faster than across a row-ordered log (benchmarks/sweep_batch.py), and the buffer
+    is free for the next batch."""
 
-    def __init__(self, arrays: dict, b: int):  # noqa: D107 - no allocation: views of the batch
+    def __init__(self, arrays: dict, b: int):  # noqa: D107 - views of the batch
         for name, a in arrays.items():
             setattr(self, name, a[b])
+        self._rows = np.asfortranarray(self.log[:int(self.status[ST_ROWS])])
+
+    @property
+    def rows(self) -> np.ndarray:
+        return self._rows
 
 
 _WS_FIELDS = ("x", "u", "aux", "dx", "work", "drv", "meas", "cmd")
@@ -89,28 +101,29 @@ def solve_batch(sims: Sequence[Simulation], batch_size: int = DEFAULT_BATCH_SIZE
         groups.setdefault(prep["key"], []).append((i, prep))
     for key, members in groups.items():
         row_bytes = key[4] * key[5] * 8
-        size = max(1, min(int(batch_size), MAX_BATCH_LOG_BYTES // max(row_bytes, 1)))
+        size = max(1, min(int(batch_size), len(members), MAX_BATCH_LOG_BYTES // max(row_bytes, 1)))
+        log = np.empty((size, key[5], key[4]))  # one log buffer for the group's batches, reused
         for start in range(0, len(members), size):
             part = members[start:start + size]
-            for (i, _), sol in zip(part, _run_part(sims, part)):
+            for (i, _), sol in zip(part, _run_part(sims, part, log[:len(part)])):
                 out[i] = sol
     return out
 
 
-def _run_part(sims, part) -> list[Solution]:
-    """One compiled call over the runs of ``part`` (same key); their Solutions."""
+def _run_part(sims, part, log: np.ndarray) -> list[Solution]:
+    """One compiled call over the runs of ``part`` (same key) into ``log``; their Solutions."""
     t0 = time.perf_counter()
     first = part[0][1]
     arrays = {n: np.stack([p["arrays"][n] for _, p in part]) for n in first["arrays"]}
-    arrays["log"] = np.empty((len(part), first["log_rows"], first["key"][4]))
+    arrays["log"] = log
     sim0 = sims[part[0][0]]
     run_batch(sim0.plant, sim0.scenario.drive, sim0.controller.kernel, first["sensing"],
               *(arrays[n] for n in (*_WS_FIELDS, *_RUN_FIELDS, "log", "status", *_SENSE_FIELDS)))
+    views = [_RunView(arrays, b) for b in range(len(part))]
     share = (time.perf_counter() - t0) / len(part)
     sols = []
-    for b, (i, p) in enumerate(part):
+    for (i, p), view in zip(part, views):
         sim = sims[i]
-        view = _RunView(arrays, b)
         sim.controller.cs[:] = view.cs  # the controller's state at the end, as after solve()
         sols.append(sim.solution(view, p["prep_s"] + share))
     return sols
