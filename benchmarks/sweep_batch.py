@@ -1,5 +1,5 @@
 """Sweep throughput per core with batched runs: runs/s of one worker for batch sizes
-1/8/32/64, against the sweep of another revision (default: the one before batching), in
+1/8/16/32/64, against the sweep of another revision (default: the one before batching), in
 one run on this machine.
 
     python benchmarks/sweep_batch.py                   # against 9dc2a6d, 5 rounds
@@ -31,7 +31,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-SIZES = (1, 8, 32, 64)
+SIZES = (1, 8, 16, 32, 64)  # the issue asks for 1/8/32/64; 16 is the default
 
 SPEC = {
     "name": "batch-bench",

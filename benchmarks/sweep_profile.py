@@ -24,7 +24,7 @@ SPEC = {
     "controllers": ["side-slip-pid"],
     "scenario": "step-0.1",
     # 5 speeds x 10 gains: 50 runs; the high gains at low speed lose stability (they leave early)
-    "grid": {"scenario.speed_mps": [11.0, 13.0, 15.0, 17.0, 18.0],
+    "grid": {"scenario.speed_mps": [11.0, 13.0, 15.0, 17.0, 19.0],
              "controller.side_slip.kp": [0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0]},
 }
 
