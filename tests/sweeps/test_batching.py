@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import pandas as pd
+import pytest
 
+from evdiff.errors import EvdiffInputError
 from evdiff.sweeps import Sweep
 
 
@@ -29,3 +31,11 @@ def test_batched_and_one_by_one_sweeps_store_the_same_rows(tiny_spec, tmp_path):
     sw = Sweep(spec)
     sw.run(tmp_path / "out-16", executor="serial")
     assert sw.summary.computed == 0 and sw.summary.skipped == 8
+
+
+def test_a_batch_size_below_one_is_refused_before_anything_runs(tiny_spec, tmp_path):
+    """A sweep asked for batches of no runs stops with one error naming the bound, and
+    writes nothing."""
+    with pytest.raises(EvdiffInputError, match="batch_size must be a whole number >= 1"):
+        Sweep(tiny_spec()).run(tmp_path / "out", executor="serial", batch_size=0)
+    assert not (tmp_path / "out").exists()

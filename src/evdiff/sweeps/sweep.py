@@ -28,6 +28,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from evdiff.errors import EvdiffInputError
 from evdiff.sweeps.executors import DEFAULT_DASK_TIMEOUT_S, Executor, WorkerLost, make_executor
 from evdiff.sweeps.runner import BASE_COLUMNS, METRIC_COLUMNS, TAIL_COLUMNS, failed_row, run_chunk
 from evdiff.sweeps.spec import MAX_RUNS, ResolvedSpec, SweepSpec, load_spec, resolve_spec
@@ -146,6 +147,9 @@ class Sweep:
         :mod:`evdiff.sweeps.executors`).
         """
         t_start = time.perf_counter()
+        if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int)
+                                       or batch_size < 1):
+            raise EvdiffInputError(f"batch_size must be a whole number >= 1 (1: each run alone), got {batch_size!r}")
         store = ResultStore(out_dir, self.columns(), durable=durable)
         store.lock()
         try:
