@@ -48,7 +48,7 @@ class _RunView(Workspace):
     """Run ``b``'s rows of a batch's stacked arrays, seen as that run's :class:`Workspace`
     (what :meth:`Simulation.solution` reads); its log rows are copied out of the batch's
     log buffer, in column order (Fortran): the metrics read the log column by column,
-    ~40 % faster than across a row-ordered log (benchmarks/sweep_batch.py), and the buffer
+    ~40 % faster than across a row-ordered log (benchmarks/SWEEP_PROFILE.md), and the buffer
     is free for the next batch."""
 
     def __init__(self, arrays: dict, b: int):  # noqa: D107 - views of the batch
@@ -74,7 +74,9 @@ def _prepared(sim: Simulation) -> dict:
     sensing = sim._sensing()
     ws = Workspace(sim.initial_state(), 0, len(sim.logged))  # no log: the batch allocates it
     arrays = {n: getattr(ws, n) for n in _WS_FIELDS}
-    arrays.update(vp=sim.vp, tp=sim.tp, rp=sim.rp, dp=sim.dp, cp=c.cp, cs=c.cs, lim=sim.lim, cfg=sim.settings(),
+    # the controller's arrays copied: simulations sharing one controller object each keep their own reset
+    arrays.update(vp=sim.vp, tp=sim.tp, rp=sim.rp, dp=sim.dp, cp=c.cp.copy(), cs=c.cs.copy(), lim=sim.lim,
+                  cfg=sim.settings(),
                   status=ws.status, **{n: getattr(sensing, n) for n in _SENSE_FIELDS})
     key = (sim.plant, sim.scenario.drive, c.kernel, sensing.kernel, len(sim.logged), sim.samples // sim.log_every + 2,
            tuple((n, a.shape) for n, a in arrays.items()))
