@@ -32,8 +32,10 @@ from __future__ import annotations
 import typing
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import ValidationError
 
+from evdiff._plausible import CheckedModel
+from evdiff._yamlfile import problem
 from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import COMMAND, MEASUREMENT
@@ -46,10 +48,10 @@ COMMON_STATE = Layout("controller state, common", [
 K_FIRST = COMMON_STATE["first_sample"]
 
 
-class Section(BaseModel):
-    """Base of a settings section of the vehicle file's ``controllers``."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class Section(CheckedModel):
+    """Base of a settings section of the vehicle file's ``controllers``: finite numbers,
+    physical bounds, and plausible ranges (:func:`evdiff._plausible.plausible`) that the
+    vehicle file's ``allow_implausible: true`` lifts, as for every other section."""
 
 
 class Measurement:
@@ -128,12 +130,13 @@ class BuiltinController:
                 sec, field = key.split(".", 1)
                 changed.setdefault(sec, {})[field] = v
         for sec, fields in changed.items():
-            try:  # the section's own rules apply to a value given here, as in the file
-                model = type(known[sec]).model_validate({**known[sec].model_dump(), **fields})
+            try:  # the section's own rules apply to a value given here, as in the file (and its override)
+                model = type(known[sec]).model_validate({**known[sec].model_dump(), **fields},
+                                                        context={"allow_implausible": vehicle.allow_implausible})
             except ValidationError as err:
                 e = err.errors()[0]
                 where = ".".join(str(x) for x in e["loc"])
-                raise ValueError(f"{type(self).__name__}: setting '{sec}.{where}': {e['msg']}") from None
+                raise ValueError(f"{type(self).__name__}: setting '{sec}.{where}': {problem(e)}") from None
             s.update({f"{sec}.{k}": v for k, v in model.model_dump().items()})
         return s
 

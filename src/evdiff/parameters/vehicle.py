@@ -19,9 +19,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import (BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, create_model, field_validator,
-                      model_validator)
+from pydantic import BaseModel, Field, ValidationError, ValidationInfo, create_model, field_validator, model_validator
 
+from evdiff._plausible import IMPLAUSIBLE_HINT, CheckedModel, allowed as _allowed, plausible
 from evdiff._yamlfile import line_of, non_finite, problem, quote, read_yaml
 from evdiff.controllers import registry
 from evdiff.errors import EvdiffInputError, VehicleFileError
@@ -30,37 +30,12 @@ from evdiff.parameters.tyres import ScalingFactors
 PRESET_DIR = Path(__file__).parent / "presets"
 
 
-def _plausible(lo: float, hi: float) -> dict:
-    """The plausible range of a field (``json_schema_extra``): a value outside it is refused
-    unless the file says ``allow_implausible: true`` (docs/vehicle-files.md, "Limits")."""
-    return {"plausible": (lo, hi)}
+_plausible = plausible  # the one mechanism (evdiff._plausible), shared with the controllers and sensing
 
 
-IMPLAUSIBLE_HINT = "set allow_implausible: true at the top of the vehicle file if you mean it"
-
-
-def _allowed(info) -> bool:
-    return bool((info.context or {}).get("allow_implausible"))
-
-
-class _Section(BaseModel):
+class _Section(CheckedModel):
     """A section of the vehicle file: no unknown keys, finite numbers only, and each field
     with a plausible range (``_plausible``) inside it unless the file allows otherwise."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-    @field_validator("*", mode="after")
-    @classmethod
-    def _in_plausible_range(cls, value, info: ValidationInfo):
-        field = cls.model_fields.get(info.field_name)
-        extra = field.json_schema_extra if field is not None else None
-        if not isinstance(extra, dict) or "plausible" not in extra or _allowed(info):
-            return value
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            lo, hi = extra["plausible"]
-            if not lo <= value <= hi:
-                raise ValueError(f"outside the plausible range [{lo:g}, {hi:g}] ({IMPLAUSIBLE_HINT})")
-        return value
 
 
 class Chassis(_Section):
