@@ -30,38 +30,45 @@ import numpy as np
 from pydantic import Field
 
 from evdiff._jit import njit
+from evdiff._plausible import plausible
 from evdiff._tables import interp_clamped
 from evdiff.controllers import slip_limit, speed, yaw_moment
-from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring
+from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, TorqueVectoring
 from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_BETA, M_DELTA, M_P, M_PHI, M_R, M_VX
 
 
-class LQRSettings(Section):
-    """LQR on (beta, r, phi, p, integral of beta); Q, R by Bryson's rule (1 / acceptable^2)."""
+class LQRSettings(yaw_moment.TailSettings):
+    """LQR on (beta, r, phi, p, integral of beta); Q, R by Bryson's rule (1 / acceptable^2);
+    the hand-over, |dT| limit and front share are the shared tail's (yaw_moment.TailSettings).
+
+    Plausible scales: a side slip or roll of 1e-4 to 1 rad (1 rad is 57 deg, past any grip),
+    a yaw rate of 1e-4 to 10 rad/s, a side-slip integral of 1e-5 to 10 rad s, a torque
+    difference of 1 to 1e5 N m (as the |dT| limit); outside them the Riccati equation is
+    solved for weights 1e8 apart, which says a unit slip more often than a design."""
 
     side_slip_scale_rad: float = Field(
-        default=0.01, gt=0,
+        default=0.01, gt=0, json_schema_extra=plausible(1e-4, 1.0),
         description="acceptable side slip (rad), Q_beta = 1/scale^2: 0.01 rad, about the passive (equal-torque) side "
                     "slip of fsae-ev in the 0.1 rad step at 15 m/s; 0.005 rad asks the inner rear wheel for a "
                     "braking step it cannot carry (it locks in step-0.1)")
     yaw_rate_scale_radps: float = Field(
-        default=2.0, gt=0,
+        default=2.0, gt=0, json_schema_extra=plausible(1e-4, 10.0),
         description="acceptable yaw-rate error from the zero-side-slip yaw rate (rad/s), Q_r = 1/scale^2: 2 rad/s, "
                     "twice the yaw rate of the 0.1 rad step at 15 m/s, i.e. the yaw rate is barely a goal (it is the "
                     "driver's); 0.1 rad/s makes the design fight the yaw transient and locks the inner wheel")
     side_slip_integral_scale_rad_s: float = Field(
-        default=0.005, gt=0,
+        default=0.005, gt=0, json_schema_extra=plausible(1e-5, 10.0),
         description="acceptable integral of the side slip (rad s), Q_xi = 1/scale^2: 0.005 rad s (0.01 rad held "
                     "for 0.5 s) removes the steady side slip in a few tenths of a second; 0.002 rad s makes the "
                     "inner wheel flare in step-0.12")
     roll_scale_rad: float | None = Field(
-        default=None, gt=0,
+        default=None, gt=0, json_schema_extra=plausible(1e-4, 1.0),
         description="acceptable roll (rad), Q_phi = 1/scale^2; None (the default): roll is not a goal (Q_phi = 0), "
                     "the roll states are still fed back with what the design finds")
     torque_difference_scale_Nm: float = Field(
-        default=500.0, gt=0,
+        default=500.0, gt=0, json_schema_extra=plausible(1.0, 1e5),
         description="acceptable torque difference (N m), R = 1/scale^2: 500 N m, one motor's cap on fsae-ev; the "
                     "motors can give up to twice this (T_R = +cap, T_L = -cap) but not while they also drive")
     feedforward: bool = Field(
@@ -69,17 +76,6 @@ class LQRSettings(Section):
         description="add the zero-side-slip torque difference dT* delta (E24) of the equilibrium the states are "
                     "referred to; off (the default): the integral builds it up. On, the linear dT* (~490 N m at "
                     "0.1 rad and 15 m/s) arrives as a step with the steer and locks the inner rear wheel in step-0.1")
-    handover_speed_mps: float = Field(
-        default=5.0, ge=0,
-        description="below this, an open differential: Z2 -> 0 as vx -> 0, dT* and the gains explode (as side-slip-pid)")
-    handover_width_mps: float = Field(default=2.0, gt=0, description="linear fade over 5-7 m/s: no torque step")
-    max_torque_difference_Nm: float = Field(
-        default=1000.0, gt=0,
-        description="|dT| limit: twice the motor cap, so the motors' own limits bind first (as side-slip-pid)")
-    yaw_moment_front_share: float = Field(
-        default=0.5, ge=0, le=1,
-        description="on a car with a motor per wheel on both axles, the front axle's share of the yaw moment "
-                    "(0.5: each axle's tyres carry half, as side-slip-pid)")
 
 
 SECTION = "lqr"
@@ -89,10 +85,7 @@ OWN = Layout("LQR settings", [
     Row("side_slip_integral_scale_rad_s", "rad s", "Bryson scale of the beta integral (design only)"),
     Row("torque_difference_scale_Nm", "N m", "Bryson scale of dT (design only)"),
     Row("feedforward", "flag", "1: add dT* delta"),
-    Row("handover_speed_mps", "m/s", "below this, an open differential"),
-    Row("handover_width_mps", "m/s", "width of the fade"),
-    Row("max_torque_difference_Nm", "N m", "|dT| limit"),
-    Row("yaw_moment_front_share", "-", "front axle's share of the yaw moment, both axles vectoring"),
+    *yaw_moment.TAIL,
     Row("schedule_n", "-", "rows of the speed schedule"),
 ], table=Table("schedule_n", (
     Row("speed_mps", "m/s", "schedule speed"),
@@ -105,14 +98,13 @@ OWN = Layout("LQR settings", [
     Row("yaw_rate_eq_per_rad", "1/s", "r of the zero-side-slip equilibrium per rad of steer"),
     Row("roll_eq_per_rad", "-", "phi of the zero-side-slip equilibrium per rad of steer"),
 )))
-FF, VH, VW, DTMAX, FRONT, NSCHED = (OWN[n] for n in (
-    "feedforward", "handover_speed_mps", "handover_width_mps", "max_torque_difference_Nm",
-    "yaw_moment_front_share", "schedule_n"))
+FF, NSCHED = OWN["feedforward"], OWN["schedule_n"]
 C_KB, C_KR, C_KPHI, C_KP, C_KI, C_FF, C_REQ, C_PHIEQ = range(1, 9)
 
 PARAMS = Layout.join("LQR parameters", [
     ("", COMMON), (speed.SECTION, speed.PARAMS), (slip_limit.SECTION, slip_limit.PARAMS), (SECTION, OWN)])
 P_SPEED, P_SLIP, P_OWN = (PARAMS.offset(b) for b in (speed.SECTION, slip_limit.SECTION, SECTION))
+P_TAIL = P_OWN + yaw_moment.tail_at(OWN)
 P_TABLE = PARAMS.size
 
 STATE = Layout.join("LQR state", [
@@ -142,10 +134,9 @@ def step(cp, cs, vp, meas, cmd):
     ff = 0.0
     if cp[P_OWN + FF] != 0.0:
         ff = interp_clamped(cp, P_TABLE, n, vx, C_FF) * delta
-    fade = yaw_moment.handover(vx, cp[P_OWN + VH], cp[P_OWN + VW])
+    fade = yaw_moment.fade(cp, P_TAIL, vx)
     dt_cmd = fade * (ff - kb * beta - kr * r_err - kphi * phi_err - kp * meas[M_P] - ki * xi_new)
-    dt_cmd, achieved = yaw_moment.command(cp, cs, vp, meas, cmd, P_SPEED, S_SPEED, P_SLIP, first, dt_cmd,
-                                          cp[P_OWN + DTMAX], cp[P_OWN + FRONT])
+    dt_cmd, achieved = yaw_moment.command(cp, cs, vp, meas, cmd, P_SPEED, S_SPEED, P_SLIP, P_TAIL, first, dt_cmd)
     cs[K_XI] = yaw_moment.kept_integral(xi_new, cs[K_XI], -ki * beta, dt_cmd, achieved, fade)
 
 

@@ -32,8 +32,9 @@ import scipy.sparse as sp
 from pydantic import Field
 
 from evdiff._jit import njit
-from evdiff.controllers import slip_limit, speed
-from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring, command_dict
+from evdiff._plausible import plausible
+from evdiff.controllers import slip_limit, speed, yaw_moment
+from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, TorqueVectoring, command_dict
 from evdiff.controllers.split import split
 from evdiff.errors import EvdiffInputError
 from evdiff.layout import Layout
@@ -44,58 +45,52 @@ from evdiff.models.layout import (
 from evdiff.models.vehicle import motor_torque_limit, vector_share
 
 
-class MPCSettings(Section):
-    """Linear MPC on the side slip (settings section ``mpc``)."""
+class MPCSettings(yaw_moment.TailSettings):
+    """Linear MPC on the side slip (settings section ``mpc``); the hand-over (here: the |dT|
+    bound fades to 0), the |dT| limit and the front share are the shared tail's
+    (yaw_moment.TailSettings).
+
+    Plausible: an MPC period of 0.1 ms to 0.5 s (slower than 0.5 s cannot follow the
+    ~0.2 s side-slip modes), a horizon of up to 500 periods (the QP grows with it, and 500
+    default periods are 10 s, longer than any test: 1e6 would build a QP of 4e6 states), scales as the LQR's, a yaw-rate weight
+    up to 1e4, a speed band of 0.01 to 20 m/s, up to 1e6 OSQP iterations per solve."""
 
     period_s: float = Field(
-        default=0.02, gt=0,
+        default=0.02, gt=0, json_schema_extra=plausible(1e-4, 0.5),
         description="MPC sample period (s): 50 Hz, ten times faster than the ~0.2 s side-slip/yaw modes at "
                     "15 m/s, yet 20 ms leaves time for a QP on an embedded processor; must be a whole multiple "
                     "of the controller sample time")
     horizon_steps: int = Field(
-        default=15, ge=1,
+        default=15, ge=1, json_schema_extra=plausible(1, 500),
         description="prediction horizon N in MPC periods: 15 x 20 ms = 0.3 s spans the settling of the "
                     "side-slip and yaw modes (time constants ~0.1-0.2 s) without a large QP")
     side_slip_scale_rad: float = Field(
-        default=0.005, gt=0,
+        default=0.005, gt=0, json_schema_extra=plausible(1e-4, 1.0),
         description="s_beta (rad), Bryson scale of the side-slip cost: a side slip of 5 mrad costs as much "
                     "as s_T of torque difference (the paper's goal beta -> 0; a quarter of the passive peak "
                     "in the 0.1 rad step). Tuned on fsae-ev: 3 mrad asks the outer wheel for more drive than "
                     "it carries in the 0.12 rad step (it flares), 10 mrad halves the benefit")
     yaw_rate_weight: float = Field(
-        default=0.0, ge=0,
+        default=0.0, ge=0, json_schema_extra=plausible(0.0, 1e4),
         description="w_r, weight of the yaw-rate tracking term ((r - r*)/s_r)^2 with r* = vx delta / l; "
                     "0 (off): the paper's goal is beta -> 0 alone")
     yaw_rate_scale_radps: float = Field(
-        default=0.05, gt=0, description="s_r (rad/s), Bryson scale of the yaw-rate term when it is on")
+        default=0.05, gt=0, json_schema_extra=plausible(1e-4, 10.0),
+        description="s_r (rad/s), Bryson scale of the yaw-rate term when it is on")
     torque_difference_scale_Nm: float = Field(
-        default=400.0, gt=0,
+        default=400.0, gt=0, json_schema_extra=plausible(1.0, 1e5),
         description="s_T (N m), Bryson scale of the effort: about the motors' headroom for a difference at "
                     "15 m/s (2 x 436 N m power limit) halved, so the effort costs before the limit bites")
     torque_rate_scale_Nm: float = Field(
-        default=30.0, gt=0,
+        default=30.0, gt=0, json_schema_extra=plausible(0.01, 1e5),
         description="s_dT (N m per MPC period), Bryson scale of the change of dT between periods: 30 N m "
                     "per 20 ms (1.5 kN m/s); with 100 the first torque step after the 0.1 rad step (~700 N m) "
                     "spins the outer rear wheel up, with 30 the peak stays below ~300 N m")
-    max_torque_difference_Nm: float = Field(
-        default=1000.0, gt=0,
-        description="dT_max (N m): |dT| bound, i.e. a yaw-moment bound |M| <= dT_max dr / (2 R); 1000 N m "
-                    "(twice the motor cap, as side_slip's) never binds on fsae-ev: the motor headroom binds "
-                    "first")
     relinearise_speed_mps: float = Field(
-        default=1.0, gt=0,
+        default=1.0, gt=0, json_schema_extra=plausible(0.01, 20.0),
         description="width of a speed band (m/s): the QP matrices are rebuilt from the linear model at the "
                     "nearest band speed when vx leaves the present band; 1 m/s changes the model's gains "
                     "by a few % at 15 m/s")
-    handover_speed_mps: float = Field(
-        default=5.0, ge=0,
-        description="below this the torque-difference bound fades to 0 (an open differential): a yaw "
-                    "moment hardly moves beta at low speed (Z2 -> 0), as for side_slip")
-    handover_width_mps: float = Field(default=2.0, gt=0, description="width of that fade (m/s): no torque step")
-    yaw_moment_front_share: float = Field(
-        default=0.5, ge=0, le=1,
-        description="on a car with a motor per wheel on both axles, the front axle's share of the yaw "
-                    "moment (0.5: each axle's tyres carry half)")
     disturbance_gain: float = Field(
         default=0.5, ge=0, le=1,
         description="gain of the model-error estimate w += g (x - x_predicted) per MPC period (0: off); the "
@@ -103,7 +98,8 @@ class MPCSettings(Section):
                     "makes the prediction offset-free; 0.5 settles w in a few periods (0.15 and 0.5 gave "
                     "e_beta within 15 %, 0 gave 4x more)")
     max_iterations: int = Field(
-        default=4000, ge=1, description="OSQP iteration cap per solve (warm-started solves take a few tens)")
+        default=4000, ge=1, json_schema_extra=plausible(1, 1_000_000),
+        description="OSQP iteration cap per solve (warm-started solves take a few tens)")
 
 
 SECTION = "mpc"

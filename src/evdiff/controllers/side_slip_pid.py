@@ -13,28 +13,31 @@ import numpy as np
 from pydantic import Field
 
 from evdiff._jit import njit
+from evdiff._plausible import plausible
 from evdiff._tables import interp_clamped
 from evdiff.controllers import slip_limit, speed, yaw_moment
-from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring
+from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, TorqueVectoring
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_BETA, M_DELTA, M_VX
 
 
-class SideSlipGains(Section):
-    """Side-slip PID (E25-E30), gains per unit of the scheduled plant gain Z0 R / Z2."""
+class SideSlipGains(yaw_moment.TailSettings):
+    """Side-slip PID (E25-E30), gains per unit of the scheduled plant gain Z0 R / Z2; the
+    hand-over, |dT| limit and front share are the shared tail's (yaw_moment.TailSettings).
 
-    kp: float = Field(description="proportional gain, dimensionless (times Z0 R/Z2)")
-    ki_per_s: float = Field(description="integral gain (1/s), times Z0 R/Z2; 1/ki is the design time constant")
-    kd_s: float = Field(description="derivative gain (s), times Z0 R/Z2")
+    Bounds: the gains are >= 0 (a negative one is positive feedback on beta). Plausible
+    ranges, for fsae-ev's kp 0.3, ki 3 1/s, kd 0.01 s: kp up to 100 and ki up to 1000 1/s
+    (a design time constant 1/ki of 1 ms, one sample at 1 kHz: faster cannot be sampled),
+    kd and the D filter up to 1 s (longer than the side-slip transients of ~0.2 s)."""
+
+    kp: float = Field(ge=0, json_schema_extra=plausible(0.0, 100.0),
+                      description="proportional gain, dimensionless (times Z0 R/Z2)")
+    ki_per_s: float = Field(ge=0, json_schema_extra=plausible(0.0, 1000.0),
+                            description="integral gain (1/s), times Z0 R/Z2; 1/ki is the design time constant")
+    kd_s: float = Field(ge=0, json_schema_extra=plausible(0.0, 1.0), description="derivative gain (s), times Z0 R/Z2")
     feedforward: bool = Field(description="add the zero-side-slip torque difference dT* (E24)")
-    handover_speed_mps: float = Field(ge=0, description="below this, fade to an open differential")
-    handover_width_mps: float = Field(gt=0, description="width of the linear fade")
-    max_torque_difference_Nm: float = Field(gt=0, description="|dT| limit of the side-slip unit")
-    derivative_filter_s: float = Field(ge=0, description="time constant of the D-term filter")
-    yaw_moment_front_share: float = Field(
-        default=0.5, ge=0, le=1,
-        description="on a car with a motor per wheel on both axles, the share of the yaw moment the front "
-                    "axle makes (default 0.5: each axle's tyres carry half of what the torque difference asks)")
+    derivative_filter_s: float = Field(ge=0, json_schema_extra=plausible(0.0, 1.0),
+                                       description="time constant of the D-term filter")
 
 
 SECTION = "side_slip"
@@ -43,26 +46,22 @@ OWN = Layout("side-slip PID gains", [
     Row("ki_per_s", "1/s", "integral gain, times Z0 R/Z2"),
     Row("kd_s", "s", "derivative gain, times Z0 R/Z2"),
     Row("feedforward", "flag", "1: add dT* (E24)"),
-    Row("handover_speed_mps", "m/s", "below this, an open differential"),
-    Row("handover_width_mps", "m/s", "width of the fade"),
-    Row("max_torque_difference_Nm", "N m", "|dT| limit"),
     Row("derivative_filter_s", "s", "D-term filter time constant"),
-    Row("yaw_moment_front_share", "-", "front axle's share of the yaw moment, both axles vectoring"),
+    *yaw_moment.TAIL,
     Row("schedule_n", "-", "rows of the speed schedule"),
 ], table=Table("schedule_n", (
     Row("speed_mps", "m/s", "schedule speed"),
     Row("gain_Nm_per_rad", "N m/rad", "Z0 R / Z2 at that speed"),
     Row("feedforward_Nm_per_rad", "N m/rad", "dT* per rad of steer at that speed (E24)"),
 )))
-KP, KI, KD, FF = OWN["kp"], OWN["ki_per_s"], OWN["kd_s"], OWN["feedforward"]
-VH, VW, DTMAX, TF, FRONT, NSCHED = (OWN[n] for n in (
-    "handover_speed_mps", "handover_width_mps", "max_torque_difference_Nm", "derivative_filter_s",
-    "yaw_moment_front_share", "schedule_n"))
+KP, KI, KD, FF, TF, NSCHED = (OWN[n] for n in (
+    "kp", "ki_per_s", "kd_s", "feedforward", "derivative_filter_s", "schedule_n"))
 GAIN_COLUMN, FF_COLUMN = 1, 2
 
 PARAMS = Layout.join("side-slip PID parameters", [
     ("", COMMON), (speed.SECTION, speed.PARAMS), (slip_limit.SECTION, slip_limit.PARAMS), (SECTION, OWN)])
 P_SPEED, P_SLIP, P_OWN = (PARAMS.offset(b) for b in (speed.SECTION, slip_limit.SECTION, SECTION))
+P_TAIL = P_OWN + yaw_moment.tail_at(OWN)
 P_TABLE = PARAMS.size  # the schedule follows the fixed rows
 
 STATE = Layout.join("side-slip PID state", [
@@ -93,10 +92,9 @@ def step(cp, cs, vp, meas, cmd):
     ff = 0.0
     if cp[P_OWN + FF] != 0.0:
         ff = interp_clamped(cp, P_TABLE, n, vx, FF_COLUMN) * meas[M_DELTA]
-    fade = yaw_moment.handover(vx, cp[P_OWN + VH], cp[P_OWN + VW])
+    fade = yaw_moment.fade(cp, P_TAIL, vx)
     dt_cmd = fade * (gain * (cp[P_OWN + KP] * e + cp[P_OWN + KI] * i_new + cp[P_OWN + KD] * cs[K_D]) + ff)
-    dt_cmd, achieved = yaw_moment.command(cp, cs, vp, meas, cmd, P_SPEED, S_SPEED, P_SLIP, first, dt_cmd,
-                                          cp[P_OWN + DTMAX], cp[P_OWN + FRONT])
+    dt_cmd, achieved = yaw_moment.command(cp, cs, vp, meas, cmd, P_SPEED, S_SPEED, P_SLIP, P_TAIL, first, dt_cmd)
     cs[K_I] = yaw_moment.kept_integral(i_new, cs[K_I], gain * e, dt_cmd, achieved, fade)
 
 

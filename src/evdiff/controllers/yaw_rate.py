@@ -25,6 +25,7 @@ import numpy as np
 from pydantic import Field
 
 from evdiff._jit import njit
+from evdiff._plausible import plausible
 from evdiff._tables import interp_clamped
 from evdiff.controllers import slip_limit, speed, yaw_moment
 from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Section, TorqueVectoring
@@ -40,50 +41,43 @@ _V_FLOOR_MPS = 1.0
 
 
 # ---------------------------------------------------------------------------- settings
-class YawReference(Section):
-    """The reference yaw rate and what both yaw-rate controllers share."""
+class YawReference(yaw_moment.TailSettings):
+    """The reference yaw rate and what both yaw-rate controllers share (the hand-over, |dT|
+    limit and front share are the shared tail's, yaw_moment.TailSettings).
+
+    Plausible: an understeer gradient up to 0.1 rad/(m/s^2) (road cars 0.002-0.01; 0.1 is
+    a car that hardly turns above 5 m/s), a mu of 0.05 (ice) to 5 (fsae-ev's rig fit has
+    3.1), a reference lag up to 1 s (longer than any steering manoeuvre's rise)."""
 
     understeer_gradient_rad_per_mps2: float = Field(
-        default=0.0, ge=0,
+        default=0.0, ge=0, json_schema_extra=plausible(0.0, 0.1),
         description="target understeer gradient K_t (rad per m/s^2): r_ref = vx delta / (l + K_t vx^2). "
                     "Default 0: neutral steer, the paper's reference r* = vx delta / l. Not below 0: an "
                     "oversteering target has a critical speed sqrt(l/-K_t) where r_ref becomes infinite")
     friction_coefficient: float | None = Field(
-        default=None, gt=0,
+        default=None, gt=0, json_schema_extra=plausible(0.05, 5.0),
         description="mu of the grip bound abs(r_ref) <= mu g / vx (a steady turn has ay = vx r <= mu g). "
                     "Default (none given): the tyre's peak lateral friction mu_y at the static wheel load, "
                     "the smaller of the two axles' (3.1 for fsae-ev's rig fit): no steady turn can exceed it")
     reference_time_constant_s: float = Field(
-        default=0.05, ge=0,
+        default=0.05, ge=0, json_schema_extra=plausible(0.0, 1.0),
         description="tau of the first-order filter the reference passes through (0: none). Default 0.05 s: the "
                     "linear car's own start, (dr/ddelta) / b21 = 51 ms at 15 m/s for fsae-ev (the steady yaw rate "
                     "over the yaw acceleration a steer step gives), so the reference does not ask for a faster "
                     "turn-in than the steering gives, which would ask the inner wheels for more braking than "
                     "they can carry (a step reference locks a wheel of fsae-ev-awd)")
-    handover_speed_mps: float = Field(
-        default=5.0, ge=0,
-        description="below this, fade to an open differential: the torque per yaw rate R/(dr/dFx) grows as "
-                    "1/vx and a yaw moment does little at walking pace (as side_slip's, 5 m/s)")
-    handover_width_mps: float = Field(
-        default=2.0, gt=0, description="width of the linear fade (5-7 m/s: no torque step at the switch)")
-    max_torque_difference_Nm: float = Field(
-        default=1000.0, gt=0,
-        description="abs(dT) limit: twice the motor cap, so the motors' own limits bind first (as side_slip's)")
-    yaw_moment_front_share: float = Field(
-        default=0.5, ge=0, le=1,
-        description="on a car with a motor per wheel on both axles, the front axle's share of the yaw moment "
-                    "(0.5: each axle's tyres carry half of it, as side_slip's)")
 
 
 class YawRatePI(Section):
-    """yaw-rate-pi: PI on e = r_ref - r, gains per unit of the scheduled torque per yaw rate H."""
+    """yaw-rate-pi: PI on e = r_ref - r, gains per unit of the scheduled torque per yaw rate H.
+    Plausible: kp up to 100, ki up to 1000 1/s (1/ki down to one 1 kHz sample), as side_slip's."""
 
     kp: float = Field(
-        default=1.0, ge=0,
+        default=1.0, ge=0, json_schema_extra=plausible(0.0, 100.0),
         description="proportional gain, times H (N m per rad/s): 1 halves a static yaw-rate error before the "
                     "integral acts, a torque the inner wheel can carry in the 0.1 rad step")
     ki_per_s: float = Field(
-        default=5.0, ge=0,
+        default=5.0, ge=0, json_schema_extra=plausible(0.0, 1000.0),
         description="integral gain (1/s), times H: the error decays at about ki/(1+kp) = 2.5 1/s, so a step's "
                     "error is under 1 % of r_ref one second after the onset")
     feedforward: bool = Field(
@@ -91,15 +85,16 @@ class YawRatePI(Section):
 
 
 class YawRateSMC(Section):
-    """yaw-rate-smc: sliding mode on s = r - r_ref."""
+    """yaw-rate-smc: sliding mode on s = r - r_ref. Plausible: K from 1 N m to 1e5 N m (as the
+    |dT| limit), Phi from 1e-4 to 10 rad/s (10 rad/s is past any car's yaw rate: no switch)."""
 
     switching_gain_Nm: float = Field(
-        default=400.0, gt=0,
+        default=400.0, gt=0, json_schema_extra=plausible(1.0, 1e5),
         description="K (N m): the switching torque difference; about twice the ~200 N m the nonlinear car's "
                     "understeer in the 0.1 rad step needs beyond the linear equivalent control, and below the "
                     "motors' cap, so the switching term dominates the model error without saturating")
     boundary_layer_radps: float = Field(
-        default=0.02, gt=0,
+        default=0.02, gt=0, json_schema_extra=plausible(1e-4, 10.0),
         description="Phi (rad/s): inside abs(s) < Phi the switch is the linear K/Phi (20000 N m s/rad, a yaw "
                     "pole near -(b22/R)(K/Phi) = -210 1/s, a fifth of the 1 kHz sampling rate), which stops "
                     "the chattering of a pure sign switch; 2 % of the 0.1 rad step's r*")
@@ -111,10 +106,7 @@ REF = Layout("yaw reference", [
     Row("understeer_gradient_rad_per_mps2", "rad/(m/s^2)", "target understeer gradient K_t"),
     Row("friction_coefficient", "-", "mu of the grip bound mu g / vx"),
     Row("reference_time_constant_s", "s", "tau of the reference filter"),
-    Row("handover_speed_mps", "m/s", "below this, an open differential"),
-    Row("handover_width_mps", "m/s", "width of the fade"),
-    Row("max_torque_difference_Nm", "N m", "|dT| limit"),
-    Row("yaw_moment_front_share", "-", "front axle's share of the yaw moment, both axles vectoring"),
+    *yaw_moment.TAIL,
     Row("schedule_n", "-", "rows of the speed schedule"),
 ], table=Table("schedule_n", (
     Row("speed_mps", "m/s", "schedule speed"),
@@ -127,7 +119,9 @@ REF = Layout("yaw reference", [
     Row("b21_per_s2", "1/s^2", "yaw equation: dr/dt per rad of steer"),
     Row("b22_per_Nms2", "1/(N m s^2)", "yaw equation: dr/dt per N m of dT (b22 / R)"),
 )))
-RK, RMU, RTAU, RVH, RVW, RDTMAX, RFRONT, RN = range(8)
+RK, RMU, RTAU, RN = (REF[n] for n in (
+    "understeer_gradient_rad_per_mps2", "friction_coefficient", "reference_time_constant_s", "schedule_n"))
+R_TAIL = yaw_moment.tail_at(REF)
 C_RPD, C_H, C_A21, C_A22, C_A23, C_A24, C_B21, C_B22 = range(1, 9)
 
 PI_OWN = Layout("yaw-rate PI gains", [
@@ -137,6 +131,8 @@ PI_OWN = Layout("yaw-rate PI gains", [
 SMC_OWN = Layout("yaw-rate SMC gains", [
     Row("switching_gain_Nm", "N m", "K"),
     Row("boundary_layer_radps", "rad/s", "Phi")])
+PI_KP, PI_KI, PI_FF = PI_OWN["kp"], PI_OWN["ki_per_s"], PI_OWN["feedforward"]
+SMC_K, SMC_PHI = SMC_OWN["switching_gain_Nm"], SMC_OWN["boundary_layer_radps"]
 
 
 def _params(title, own_section, own):
@@ -184,12 +180,6 @@ def reference(cp, p_ref, cs, k_ref, vp, meas, first):
     return cs[k_ref], (r_ss - cs[k_ref]) / tau, r_ss
 
 
-@njit(inline="always")
-def handover(cp, p_ref, vx):
-    """The fade of :func:`~evdiff.controllers.yaw_moment.handover` with the unit's settings."""
-    return yaw_moment.handover(vx, cp[p_ref + RVH], cp[p_ref + RVW])
-
-
 @njit
 def step_pi(cp, cs, vp, meas, cmd):
     """One sample of yaw-rate-pi (see the module docstring)."""
@@ -202,13 +192,13 @@ def step_pi(cp, cs, vp, meas, cmd):
     h = interp_clamped(cp, PI_P_TABLE, n, vx, C_H)
     i_new = cs[K_I] + e * ts
     ff = 0.0
-    if cp[PI_P_OWN + 2] != 0.0:
+    if cp[PI_P_OWN + PI_FF] != 0.0:
         # the steady dT for the steady target: the filter shapes the feedback's target only
         ff = h * (r_ss - interp_clamped(cp, PI_P_TABLE, n, vx, C_RPD) * delta)
-    fade = handover(cp, PI_P_REF, vx)
-    dt_cmd = fade * (h * (cp[PI_P_OWN + 0] * e + cp[PI_P_OWN + 1] * i_new) + ff)
-    dt_cmd, achieved = yaw_moment.command(cp, cs, vp, meas, cmd, PI_P_SPEED, PI_S_SPEED, PI_P_SLIP, first,
-                                          dt_cmd, cp[PI_P_REF + RDTMAX], cp[PI_P_REF + RFRONT])
+    fade = yaw_moment.fade(cp, PI_P_REF + R_TAIL, vx)
+    dt_cmd = fade * (h * (cp[PI_P_OWN + PI_KP] * e + cp[PI_P_OWN + PI_KI] * i_new) + ff)
+    dt_cmd, achieved = yaw_moment.command(cp, cs, vp, meas, cmd, PI_P_SPEED, PI_S_SPEED, PI_P_SLIP,
+                                          PI_P_REF + R_TAIL, first, dt_cmd)
     cs[K_I] = yaw_moment.kept_integral(i_new, cs[K_I], h * e, dt_cmd, achieved, fade)
 
 
@@ -227,10 +217,10 @@ def step_smc(cp, cs, vp, meas, cmd):
             + interp_clamped(cp, b, n, vx, C_A23) * meas[M_PHI] + interp_clamped(cp, b, n, vx, C_A24) * meas[M_P]
             + interp_clamped(cp, b, n, vx, C_B21) * delta)
     dt_eq = (r_ref_rate - free) / interp_clamped(cp, b, n, vx, C_B22)
-    sat = min(max(s / cp[SMC_P_OWN + 1], -1.0), 1.0)
-    dt_cmd = handover(cp, SMC_P_REF, vx) * (dt_eq - cp[SMC_P_OWN + 0] * sat)
-    yaw_moment.command(cp, cs, vp, meas, cmd, SMC_P_SPEED, SMC_S_SPEED, SMC_P_SLIP, first, dt_cmd,
-                       cp[SMC_P_REF + RDTMAX], cp[SMC_P_REF + RFRONT])
+    sat = min(max(s / cp[SMC_P_OWN + SMC_PHI], -1.0), 1.0)
+    dt_cmd = yaw_moment.fade(cp, SMC_P_REF + R_TAIL, vx) * (dt_eq - cp[SMC_P_OWN + SMC_K] * sat)
+    yaw_moment.command(cp, cs, vp, meas, cmd, SMC_P_SPEED, SMC_S_SPEED, SMC_P_SLIP, SMC_P_REF + R_TAIL, first,
+                       dt_cmd)
 
 
 # ---------------------------------------------------------------------------- classes
