@@ -10,6 +10,7 @@ from typing import Literal
 from pydantic import Field
 
 from evdiff._jit import njit
+from evdiff._plausible import plausible
 from evdiff.controllers import slip_limit, speed
 from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, BuiltinController, Section
 from evdiff.errors import EvdiffInputError
@@ -21,10 +22,15 @@ from evdiff.models.vehicle import motor_torque_limit
 
 
 class AckermannGains(Section):
-    """Per-wheel PI loops on (w* - w), E1."""
+    """Per-wheel PI loops on (w* - w), E1. The gains are >= 0 (a negative one is positive
+    feedback on the wheel speed). Plausible up to 1e5 N m s/rad and 1e6 N m/rad: the tyre's
+    own speed stiffness Kx R^2 / vx is ~125 N m s/rad for fsae-ev at 15 m/s and a few
+    thousand for a truck wheel, and a wheel loop far stiffer than its tyre fights it."""
 
-    kp_Nms_per_rad: float
-    ki_Nm_per_rad: float
+    kp_Nms_per_rad: float = Field(ge=0, json_schema_extra=plausible(0.0, 1e5),
+                                  description="proportional gain of each wheel loop")
+    ki_Nm_per_rad: float = Field(ge=0, json_schema_extra=plausible(0.0, 1e6),
+                                 description="integral gain of each wheel loop")
     speed_source: Literal["demanded", "measured"] = Field(description="which speed feeds vr in E1")
 
 

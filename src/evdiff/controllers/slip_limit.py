@@ -8,6 +8,7 @@ import math
 from pydantic import Field
 
 from evdiff._jit import njit
+from evdiff._plausible import plausible
 from evdiff.controllers.base import Section
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import (
@@ -23,11 +24,17 @@ class SlipLimit(Section):
     wheel-centre speed (rear: vx -/+ (dr/2) r; front: the same along the steer); when a
     torque pushes the slip beyond ``slip_ratio`` (driving) or below ``-slip_ratio``
     (braking), the torque fades linearly to zero over the next ``fade_width`` of slip. An
-    axle motor fades by the worse of its two wheels."""
+    axle motor fades by the worse of its two wheels.
+
+    Plausible: a slip ratio of 0.01 to 0.5 (tyres peak at 0.05-0.2; a limit at 0.5 lets the
+    wheel spin or lock), a fade of 0.005 to 0.5 (narrower is a switch the sampling makes
+    chatter)."""
 
     enabled: bool = Field(default=False, description="off: the paper's controllers have no slip limit")
-    slip_ratio: float = Field(default=0.1, gt=0, lt=1, description="|slip| where the fade starts")
-    fade_width: float = Field(default=0.05, gt=0, lt=1, description="slip over which the torque fades to 0")
+    slip_ratio: float = Field(default=0.1, gt=0, lt=1, json_schema_extra=plausible(0.01, 0.5),
+                              description="|slip| where the fade starts")
+    fade_width: float = Field(default=0.05, gt=0, lt=1, json_schema_extra=plausible(0.005, 0.5),
+                              description="slip over which the torque fades to 0")
 
 
 SECTION = "slip_limit"

@@ -4,8 +4,10 @@ conditional integration against the motor limit (the tightest driven wheel's).""
 
 from __future__ import annotations
 
+from pydantic import Field
 
 from evdiff._jit import njit
+from evdiff._plausible import plausible
 from evdiff.controllers.base import Section
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import M_BRAKE, M_VX, M_VX_TARGET, M_W1
@@ -13,11 +15,16 @@ from evdiff.models.vehicle import drive_limit_per_wheel
 
 
 class SpeedUnit(Section):
-    """PID from (vx* - vx) to the base torque of each driven wheel."""
+    """PID from (vx* - vx) to the base torque of each driven wheel. The gains are >= 0 (a
+    negative one drives the car away from its target speed). Plausible: kp up to 1e6
+    N m s/m (the closed-loop speed time constant m R / (2 kp) of a 10 t truck on 0.5 m
+    wheels is then 2.5 ms, a few 1 kHz samples: a stiffer loop cannot be sampled), ki up
+    to 1e7 N m/m, kd up to 1e4 N m s^2/m (fsae-ev: 200, 400, 0)."""
 
-    kp_Nm_per_mps: float
-    ki_Nm_per_m: float
-    kd_Nms2_per_m: float = 0.0
+    kp_Nm_per_mps: float = Field(ge=0, json_schema_extra=plausible(0.0, 1e6), description="proportional gain, per wheel")
+    ki_Nm_per_m: float = Field(ge=0, json_schema_extra=plausible(0.0, 1e7), description="integral gain, per wheel")
+    kd_Nms2_per_m: float = Field(default=0.0, ge=0, json_schema_extra=plausible(0.0, 1e4),
+                                 description="derivative gain, per wheel")
 
 
 SECTION = "speed"
