@@ -22,10 +22,11 @@ from pathlib import Path
 from typing import Mapping
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError, create_model
 
 from evdiff._jit import njit
-from evdiff._yamlfile import read_yaml
+from evdiff._plausible import CheckedModel, plausible
+from evdiff._yamlfile import problem, read_yaml
 from evdiff.errors import EvdiffInputError, quote
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_AX, M_AY, M_DELTA, M_R, M_SOG, M_TQ, M_W1, MOTORS, N_MEAS
@@ -41,34 +42,69 @@ MAX_DELAY_SAMPLES = 100
 100 ms at 1 kHz, already longer than any sensor on a car's bus."""
 
 
-class SensorChannel(BaseModel):
-    """One sensor: how often it samples, its delay, bias, noise and resolution."""
+class SensorChannel(CheckedModel):
+    """One sensor: how often it samples, its delay, bias, noise and resolution. Plausible:
+    a rate up to 100 kHz (the fastest controller sample, 1e-5 s); the noise, bias and
+    resolution have the plausible size of their channel's signal (:data:`SIGNAL_SCALES`)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-    rate_Hz: float = Field(default=0.0, ge=0, description="sampling rate; 0: every controller sample")
+    rate_Hz: float = Field(default=0.0, ge=0, json_schema_extra=plausible(0.0, 1e5),
+                           description="sampling rate; 0: every controller sample")
     noise_std: float = Field(default=0.0, ge=0, description="standard deviation of white Gaussian noise, signal's unit")
     bias: float = Field(default=0.0, description="constant offset, signal's unit")
     delay_s: float = Field(default=0.0, ge=0, description="transport delay; a whole multiple of the controller's ts")
     quantum: float = Field(default=0.0, ge=0, description="resolution, signal's unit; 0: none")
 
 
-class Sensors(BaseModel):
+SIGNAL_SCALES = {
+    # channel: the largest plausible noise std, |bias| and resolution, in the signal's unit,
+    # and why: an error as large as the signal a manoeuvre makes is no sensor, and a value
+    # 1e3 x the automotive preset's says a unit slip (deg for rad, mg for m/s^2)
+    "yaw_rate": 0.5,            # rad/s: the 0.1 rad step's whole yaw rate is ~1 rad/s (preset noise 0.0017)
+    "ax": 5.0,                  # m/s^2: half a g (preset 0.02)
+    "ay": 5.0,                  # m/s^2: half a g (preset 0.02)
+    "wheel_speed": 10.0,        # rad/s: ~15 % of 70 rad/s at 15 m/s (preset 0.1)
+    "steer": 0.1,               # rad: the amplitude of the paper's steering tests (preset 0.0002)
+    "speed_over_ground": 5.0,   # m/s: a third of the paper's 15 m/s (preset 0.05)
+    "motor_torque": 1000.0,     # N m: twice fsae-ev's motor cap (preset 1.0)
+}
+
+
+def _channel_model(channel: str) -> type[SensorChannel]:
+    """:class:`SensorChannel` with the plausible sizes of ``channel``'s signal."""
+    scale = SIGNAL_SCALES[channel]
+    doc = SensorChannel.model_fields
+    return create_model(
+        f"SensorChannel_{channel}", __base__=SensorChannel, __doc__=SensorChannel.__doc__,
+        noise_std=(float, Field(default=0.0, ge=0, json_schema_extra=plausible(0.0, scale),
+                                description=doc["noise_std"].description)),
+        bias=(float, Field(default=0.0, json_schema_extra=plausible(-scale, scale), description=doc["bias"].description)),
+        quantum=(float, Field(default=0.0, ge=0, json_schema_extra=plausible(0.0, scale),
+                              description=doc["quantum"].description)))
+
+
+_CH = {name: _channel_model(name) for name in SIGNAL_SCALES}
+
+
+class Sensors(CheckedModel):
     """The controller's sensor set. ``speed_over_ground`` None: the car has no GNSS (its
-    row then reads NaN, so nothing can use the true value by mistake)."""
+    row then reads NaN, so nothing can use the true value by mistake). Values outside a
+    channel's plausible range are refused unless the set says ``allow_implausible: true``."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-    yaw_rate: SensorChannel = Field(default_factory=SensorChannel, description="gyro, rad/s")
-    ax: SensorChannel = Field(default_factory=SensorChannel, description="longitudinal accelerometer, m/s^2")
-    ay: SensorChannel = Field(default_factory=SensorChannel, description="lateral accelerometer, m/s^2")
-    wheel_speed: SensorChannel = Field(default_factory=SensorChannel,
-                                       description="each of the four wheel-speed sensors, rad/s")
-    steer: SensorChannel = Field(default_factory=SensorChannel, description="road-wheel steer angle, rad")
-    speed_over_ground: SensorChannel | None = Field(default=None, description="GNSS speed, m/s; None: no GNSS")
-    motor_torque: SensorChannel = Field(default_factory=SensorChannel,
-                                        description="each motor's torque as its inverter reports it, N m")
+    yaw_rate: _CH["yaw_rate"] = Field(default_factory=_CH["yaw_rate"], description="gyro, rad/s")
+    ax: _CH["ax"] = Field(default_factory=_CH["ax"], description="longitudinal accelerometer, m/s^2")
+    ay: _CH["ay"] = Field(default_factory=_CH["ay"], description="lateral accelerometer, m/s^2")
+    wheel_speed: _CH["wheel_speed"] = Field(default_factory=_CH["wheel_speed"],
+                                            description="each of the four wheel-speed sensors, rad/s")
+    steer: _CH["steer"] = Field(default_factory=_CH["steer"], description="road-wheel steer angle, rad")
+    speed_over_ground: _CH["speed_over_ground"] | None = Field(default=None, description="GNSS speed, m/s; None: no GNSS")
+    motor_torque: _CH["motor_torque"] = Field(default_factory=_CH["motor_torque"],
+                                              description="each motor's torque as its inverter reports it, N m")
     seed: int = Field(default=0, ge=0, le=2**53, description="seed of the noise generator (exact in float64)")
+    allow_implausible: bool = Field(
+        default=False, description="accept values outside the plausible ranges (the physical bounds still hold)")
+
+
+SENSORS_HINT = "set allow_implausible: true at the top of the sensors file if you mean it"
 
 
 CHANNELS = ("yaw_rate", "ax", "ay", "wheel_speed", "steer", "speed_over_ground", "motor_torque")
@@ -144,14 +180,16 @@ def load_sensors(name_or_path: str | Path | Mapping = "ideal") -> Sensors:
         data, source = read_yaml(p, SensorsError)[0] or {}, p.name
         if not isinstance(data, Mapping):
             raise SensorsError(f"{source}: expected a mapping of sensor channels, got {type(data).__name__}")
+    allow = data.get("allow_implausible", False)
+    if not isinstance(allow, bool):
+        raise SensorsError(f"{source}: setting 'allow_implausible': must be true or false (got {quote(allow)})")
     try:
-        return Sensors.model_validate(data)
+        return Sensors.model_validate(data, context={"allow_implausible": allow, "implausible_hint": SENSORS_HINT})
     except ValidationError as err:
         e = err.errors()[0]
         where = ".".join(str(x) for x in e["loc"])
         channel = str(e["loc"][0]) if e["loc"] else "?"
-        raise SensorsError(f"{source}: channel '{channel}': setting '{where}': {e['msg']}"
-                           f" (got {quote(e.get('input'))})") from None
+        raise SensorsError(f"{source}: channel '{channel}': setting '{where}': {problem(e)}") from None
 
 
 def pack(sensors: Sensors, ts: float) -> np.ndarray:

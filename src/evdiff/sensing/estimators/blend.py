@@ -17,9 +17,10 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from evdiff._jit import njit
+from evdiff._plausible import CheckedModel, plausible
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_AY, M_BETA, M_VX, M_VY
 from evdiff.sensing.estimators import kinematic, linear_kf
@@ -28,17 +29,18 @@ from evdiff.sensing.estimators.kinematic import SP_VMIN, SPEED, speed, speed_val
 NAME = "blend"
 
 
-class Settings(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+class Settings(CheckedModel):
+    """The blend estimator's settings (finite, within their physical bounds). Plausible: |ay| thresholds up to 50 m/s^2 (5 g, past any tyre's grip), a leak of
+    0.01 to 100 s, a minimum speed of 0.1 to 20 m/s."""
 
-    ay_low_mps2: float = Field(default=4.0, ge=0, description="below this |ay| the model alone: about 0.3 of "
+    ay_low_mps2: float = Field(default=4.0, ge=0, json_schema_extra=plausible(0.0, 50.0), description="below this |ay| the model alone: about 0.3 of "
                                "the car's ~14 m/s^2 grip, where its tyres are still close to linear")
-    ay_high_mps2: float = Field(default=8.0, gt=0, description="above this |ay| the kinematic channel alone: "
+    ay_high_mps2: float = Field(default=8.0, gt=0, json_schema_extra=plausible(0.1, 50.0), description="above this |ay| the kinematic channel alone: "
                                 "about 0.6 of the grip, where the linear tyre overstates the force by >10 %")
-    leak_time_constant_s: float = Field(default=0.5, gt=0, description="tau of the kinematic channel's leak "
+    leak_time_constant_s: float = Field(default=0.5, gt=0, json_schema_extra=plausible(0.01, 100.0), description="tau of the kinematic channel's leak "
                                         "towards the model: short enough to bound drift between hard phases, "
                                         "long enough (> a lane change's ~0.5 s of peak |ay|) to carry them")
-    min_speed_mps: float = Field(default=2.0, gt=0, description="below this beta is held at 0")
+    min_speed_mps: float = Field(default=2.0, gt=0, json_schema_extra=plausible(0.1, 20.0), description="below this beta is held at 0")
     speed_source: Literal["wheels", "gnss"] = Field(default="wheels", description="as the kinematic estimator")
     model: linear_kf.Settings = Field(default_factory=linear_kf.Settings,
                                       description="the linear Kalman filter's settings")

@@ -26,9 +26,10 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from evdiff._jit import njit
+from evdiff._plausible import CheckedModel, plausible
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import (
     M_AX, M_AY, M_BETA, M_DELTA, M_R, M_VX, M_VY, V_DF, V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF,
@@ -41,22 +42,25 @@ NAME = "ekf"
 G = 9.81  # m/s^2, as the plant
 
 
-class Settings(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+class Settings(CheckedModel):
+    """The ekf estimator's settings (finite, within their physical bounds). Plausible: each noise std from 1e-6 (a filter trusting a value 1e6 x more than
+    another is numerically singular) up to the size of the signal itself (process noise to
+    100, 1 rad/s of gyro noise, 10 m/s^2 of ay noise, 10 m/s of speed noise); a minimum
+    speed of 0.1 to 20 m/s."""
 
-    process_noise_vx: float = Field(default=0.5, gt=0, description="m/s^1.5: on dvx/dt (ax sensor error, "
+    process_noise_vx: float = Field(default=0.5, gt=0, json_schema_extra=plausible(1e-6, 100.0), description="m/s^1.5: on dvx/dt (ax sensor error, "
                                     "grade); per-sample variance q^2 ts")
-    process_noise_vy: float = Field(default=0.5, gt=0, description="m/s^1.5: on dvy/dt, the tyre model's "
+    process_noise_vy: float = Field(default=0.5, gt=0, json_schema_extra=plausible(1e-6, 100.0), description="m/s^1.5: on dvy/dt, the tyre model's "
                                     "error in Fy/m (no camber, no drive slip, approximate loads)")
-    process_noise_yaw_rate: float = Field(default=1.0, gt=0, description="rad/s^1.5: on dr/dt, large: "
+    process_noise_yaw_rate: float = Field(default=1.0, gt=0, json_schema_extra=plausible(1e-6, 100.0), description="rad/s^1.5: on dr/dt, large: "
                                           "the yaw moment of the unknown torque difference enters there")
-    yaw_rate_noise: float = Field(default=0.005, gt=0, description="rad/s: std of the r measurement as taken "
+    yaw_rate_noise: float = Field(default=0.005, gt=0, json_schema_extra=plausible(1e-6, 1.0), description="rad/s: std of the r measurement as taken "
                                   "(an automotive gyro's noise 0.0017 and bias 0.0035)")
-    lateral_acceleration_noise: float = Field(default=0.3, gt=0, description="m/s^2: std of the ay "
+    lateral_acceleration_noise: float = Field(default=0.3, gt=0, json_schema_extra=plausible(1e-6, 10.0), description="m/s^2: std of the ay "
                                               "measurement, sensor error (~0.1) plus the model's in Fy/m")
-    speed_noise: float = Field(default=0.1, gt=0, description="m/s: std of the wheel-speed vx (slip of the "
+    speed_noise: float = Field(default=0.1, gt=0, json_schema_extra=plausible(1e-6, 10.0), description="m/s: std of the wheel-speed vx (slip of the "
                                "undriven wheels, quantisation 0.017 m/s, the steer correction)")
-    min_speed_mps: float = Field(default=2.0, gt=0, description="below this beta is held at 0")
+    min_speed_mps: float = Field(default=2.0, gt=0, json_schema_extra=plausible(0.1, 20.0), description="below this beta is held at 0")
     speed_source: Literal["wheels", "gnss"] = Field(default="wheels", description="as the kinematic estimator")
 
 

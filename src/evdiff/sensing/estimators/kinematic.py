@@ -16,28 +16,30 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from evdiff._jit import njit
+from evdiff._plausible import CheckedModel, plausible
 from evdiff.layout import Layout, Row
 from evdiff.models.layout import M_AY, M_BETA, M_DELTA, M_R, M_SOG, M_VX, M_VY, M_W1
 
 NAME = "kinematic"
 
 
-class Settings(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+class Settings(CheckedModel):
+    """The kinematic estimator's settings (finite, within their physical bounds). Plausible: a leak of up to 100 s (0: none), a minimum speed of 0.1 to 20 m/s (above 20 m/s the
+    estimator would be off in the paper's 15 m/s tests)."""
 
     speed_source: Literal["wheels", "gnss"] = Field(
         default="wheels", description="where vx comes from: the wheels (undriven axle's mean, else the slowest "
         "wheel) or the GNSS speed over ground (10 Hz and late, but free of wheel slip; falls back to the "
         "wheels when the car has none)")
     leak_time_constant_s: float = Field(
-        default=1.0, ge=0, description="tau of the leak towards vy = 0 (0: none, pure integration). 1 s keeps "
+        default=1.0, ge=0, json_schema_extra=plausible(0.0, 100.0), description="tau of the leak towards vy = 0 (0: none, pure integration). 1 s keeps "
         "93 % or more of the amplitude of side-slip swings faster than 0.4 Hz (a lane change, the sine "
         "steer) and bounds a bias's error at tau (b_ay - vx b_r)")
     min_speed_mps: float = Field(
-        default=2.0, gt=0, description="below this the side slip is undefined: the estimate is held at 0")
+        default=2.0, gt=0, json_schema_extra=plausible(0.1, 20.0), description="below this the side slip is undefined: the estimate is held at 0")
 
 
 # --- the speed block (shared) ------------------------------------------------------------------------

@@ -20,9 +20,10 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from evdiff._jit import njit
+from evdiff._plausible import CheckedModel, plausible
 from evdiff._tables import interp_clamped
 from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import M_AY, M_BETA, M_DELTA, M_R, M_VX, M_VY
@@ -31,22 +32,25 @@ from evdiff.sensing.estimators.kinematic import SP_TS, SP_VMIN, SPEED, speed, sp
 NAME = "linear-kf"
 
 
-class Settings(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+class Settings(CheckedModel):
+    """The linear_kf estimator's settings (finite, within their physical bounds). Plausible: each noise std from 1e-6 (a filter trusting a value 1e6 x more than
+    another is numerically singular) up to the size of the signal itself (1 rad/s of
+    gyro noise, 10 m/s^2 of ay noise, process noise to 10 rad/sqrt(s) and 100 rad/s/sqrt(s));
+    a minimum speed of 0.1 to 20 m/s."""
 
     process_noise_beta: float = Field(
-        default=0.05, gt=0, description="rad/sqrt(s): white noise on dbeta/dt, what the linear tyre misses "
+        default=0.05, gt=0, json_schema_extra=plausible(1e-6, 10.0), description="rad/sqrt(s): white noise on dbeta/dt, what the linear tyre misses "
         "(tyres beyond their linear range, load transfer); per sample variance q^2 ts")
     process_noise_yaw_rate: float = Field(
-        default=1.0, gt=0, description="rad/s/sqrt(s): white noise on dr/dt, large because the yaw moment of "
+        default=1.0, gt=0, json_schema_extra=plausible(1e-6, 100.0), description="rad/s/sqrt(s): white noise on dr/dt, large because the yaw moment of "
         "the torque difference (unknown here) enters there")
     yaw_rate_noise: float = Field(
-        default=0.005, gt=0, description="rad/s: std of the r measurement as the filter takes it (gyro noise "
+        default=0.005, gt=0, json_schema_extra=plausible(1e-6, 1.0), description="rad/s: std of the r measurement as the filter takes it (gyro noise "
         "0.0017 and bias 0.0035 of an automotive gyro)")
     lateral_acceleration_noise: float = Field(
-        default=0.5, gt=0, description="m/s^2: std of the ay measurement, sensor noise and bias (0.1) plus "
+        default=0.5, gt=0, json_schema_extra=plausible(1e-6, 10.0), description="m/s^2: std of the ay measurement, sensor noise and bias (0.1) plus "
         "the linear model's own error in ay, which grows with |ay|")
-    min_speed_mps: float = Field(default=2.0, gt=0, description="below this beta is held at 0")
+    min_speed_mps: float = Field(default=2.0, gt=0, json_schema_extra=plausible(0.1, 20.0), description="below this beta is held at 0")
     speed_source: Literal["wheels", "gnss"] = Field(default="wheels", description="vx from the wheels or the GNSS, as the kinematic estimator")
 
 
