@@ -13,12 +13,15 @@ import pytest
 from typer.testing import CliRunner
 
 from evdiff.cli import app
-from evdiff.errors import InputWarning, RunSizeError, ScenarioError, TirError, VehicleFileError
+from evdiff.controllers.registry import make_controller
+from evdiff.errors import InputWarning, RunSizeError, ScenarioError, SweepSpecError, TirError, VehicleFileError
 from evdiff.parameters.tyres import shipped_tyre_path
 from evdiff.parameters.vehicle import PRESET_DIR, load_vehicle
 from evdiff.scenarios import load_scenario, scenario_from_dict, step
+from evdiff.sensing.sensors import SensorsError, load_sensors
 from evdiff.scenarios.scenario import MAX_DURATION_S, MIN_SPEED_MPS
 from evdiff.simulation import Simulation
+from evdiff.sweeps import resolve_spec
 from evdiff.tyre import MagicFormula, read_tir
 
 PRESET = PRESET_DIR / "fsae-ev.yaml"
@@ -214,9 +217,12 @@ def test_scenario_bounds(kw, field):
     (("--speed", "1e6"), ["--speed", "[2, 100]"]),
     (("--duration", "1e9"), ["--duration", f"{MAX_DURATION_S:g}"]),
     (("--scenario", "sine-0.1", "--speed", "0.5"), ["--speed"]),
-    (("--set", "sample_time_s=6"), ["sample_time_s", "two controller samples"]),
+    (("--set", "sample_time_s=6"), ["sample_time_s=6", "[1e-05, 0.1]", "allow_implausible"]),
+    (("--vehicle-set", "allow_implausible=true", "--set", "sample_time_s=6"), ["two controller samples"]),
 ])
 def test_run_options_out_of_range(args, words):
+    """--set sample_time_s is held to the vehicle file's range for it (it took 10 s before);
+    with the override, the run's own size check still refuses a run of one sample."""
     err = cli("run", *args)
     for w in words:
         assert w in err, (w, err)
@@ -379,3 +385,170 @@ def test_tir_implausible_dimension(tmp_path, name, value):
     p = write(tmp_path, "\n".join(lines) + "\n", "dim.tir")
     with pytest.raises(TirError, match=rf"{p}, line {line}: {name} = .* plausible range"):
         read_tir(p)
+
+
+# --- controller settings: physical bounds, plausible ranges, the one override ----------------
+
+def tiny_spec(**changes) -> dict:
+    """A sweep spec of 2 controllers x 2 amplitudes of 2-s steps (only resolved here, never run)."""
+    return {"name": "tiny", "vehicle": "fsae-ev", "controllers": ["equal-torque", "side-slip-pid"],
+            "scenario": {"kind": "step", "amplitude_rad": 0.08, "duration_s": 2.0, "onset_s": 0.5, "window_s": 1.5},
+            "grid": {"scenario.amplitude_rad": [0.05, 0.1]}, **changes}
+
+
+@pytest.mark.parametrize("controller, key, value, bound", [
+    ("side-slip-pid", "side_slip.kp", 1e9, "[0, 100]"),
+    ("mpc", "mpc.horizon_steps", 1_000_000, "[1, 500]"),
+    ("lqr", "lqr.side_slip_scale_rad", 57.0, "[0.0001, 1]"),  # degrees written as rad
+    ("yaw-rate-smc", "yaw_reference.max_torque_difference_Nm", 1e6, "[1, 100000]"),  # N mm as N m
+    ("ackermann", "speed.kp_Nm_per_mps", 1e8, "[0, 1e+06]"),
+])
+def test_implausible_controller_setting_and_its_override(fsae, controller, key, value, bound):
+    """Any finite number was taken (kp = 1e9 simulated); now the setting, the value and the
+    bound are named with the override, and the vehicle's allow_implausible lifts it."""
+    with pytest.raises(ValueError) as err:
+        make_controller(controller, **{key: value}).settings(fsae)
+    msg = str(err.value)
+    assert f"'{key}'" in msg and bound in msg and "allow_implausible" in msg and f"got {value!r}" in msg
+    allowed = fsae.replace(allow_implausible=True)
+    assert make_controller(controller, **{key: value}).settings(allowed)[key] == value
+
+
+@pytest.mark.parametrize("key, value", [
+    ("side_slip.ki_per_s", -1.0),                        # positive feedback on beta
+    ("yaw_reference.reference_time_constant_s", -0.05),  # a negative time constant
+    ("mpc.period_s", 0.0),
+    ("speed.ki_Nm_per_m", -400.0),
+])
+def test_physical_bound_holds_even_with_the_override(fsae, key, value):
+    """allow_implausible lifts the plausible ranges only: a sign is physics."""
+    controller = {"side_slip": "side-slip-pid", "yaw_reference": "yaw-rate-pi", "mpc": "mpc",
+                  "speed": "equal-torque"}[key.split(".")[0]]
+    with pytest.raises(ValueError, match=rf"'{key}': Input should be greater than"):
+        make_controller(controller, **{key: value}).settings(fsae.replace(allow_implausible=True))
+
+
+def test_implausible_setting_in_the_vehicle_file_names_its_line(tmp_path):
+    """A D filter of 10 s in the file: refused naming the file, the line, the field and the
+    bound; with allow_implausible: true at the top the same file loads."""
+    text = preset_text().replace("derivative_filter_s: 0.01", "derivative_filter_s: 10")
+    p = write(tmp_path, text)
+    with pytest.raises(VehicleFileError) as err:
+        load_vehicle(p)
+    line = line_with(text, "derivative_filter_s:")
+    assert f"{p}, line {line}: field 'controllers.side_slip.derivative_filter_s'" in str(err.value)
+    assert "[0, 1]" in str(err.value)
+    car = load_vehicle(write(tmp_path, "allow_implausible: true\n" + text))
+    assert car.controllers.side_slip.derivative_filter_s == 10.0
+
+
+def test_cli_set_names_the_setting_and_the_bound():
+    """`--set mpc.horizon_steps=1e6` built a QP of 4e6 states; `--set sample_time_s` of
+    `evdiff maneuver` was ignored before, now it is checked as in `evdiff run`."""
+    err = cli("run", "--controller", "mpc", "--set", "mpc.horizon_steps=1e6")
+    assert "mpc.horizon_steps" in err and "[1, 500]" in err
+    err = cli("maneuver", "iso4138", "--set", "sample_time_s=10")
+    assert "sample_time_s" in err and "[1e-05, 0.1]" in err
+
+
+# --- sensor files ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("body, words", [
+    ("yaw_rate:\n  noise_std: 1.0e6\n", ["'yaw_rate.noise_std'", "[0, 0.5]", "allow_implausible", "got 1000000.0"]),
+    ("steer:\n  bias: 5.7\n", ["'steer.bias'", "[-0.1, 0.1]"]),  # degrees written as rad
+    ("ay:\n  rate_Hz: 1.0e7\n", ["'ay.rate_Hz'", "[0, 100000]"]),
+    ("yaw_rate:\n  noise_std: .nan\n", ["'yaw_rate.noise_std'", "finite"]),
+    ("yaw_rate:\n  delay_s: -0.01\n", ["'yaw_rate.delay_s'", "greater than or equal to 0"]),
+    ("allow_implausible: maybe\n", ["allow_implausible", "true or false"]),
+    ("yaw_rate:\n  rate_Hz: 100\n  rate_Hz: 200\n", ["lines 2 and 3", "'rate_Hz' given twice"]),
+])
+def test_bad_sensor_file(tmp_path, body, words):
+    """A gyro noise of 1e6 rad/s ran before; every bad sensor file is one error naming it."""
+    p = write(tmp_path, body, "sensors.yaml")
+    with pytest.raises(SensorsError) as err:
+        load_sensors(p)
+    assert "sensors.yaml" in str(err.value)
+    for w in words:
+        assert w in str(err.value), (w, str(err.value))
+
+
+def test_sensor_override_and_cli(tmp_path):
+    """allow_implausible: true at the top of the sensors file lets a deliberately bad gyro
+    through; the CLI reports a bad file, a folder and a binary file in one line each."""
+    p = write(tmp_path, "allow_implausible: true\nyaw_rate:\n  noise_std: 2.0\n", "noisy.yaml")
+    assert load_sensors(p).yaw_rate.noise_std == 2.0
+    assert "plausible range" in cli("run", "--sensors", write(tmp_path, "ax:\n  bias: 50\n", "s.yaml"))
+    assert "is a folder" in cli("run", "--sensors", tmp_path)
+    assert "binary file" in cli("run", "--sensors", write(tmp_path, b"\x00\x01gyro", "s.bin"))
+
+
+# --- sweep specs and the stability map: each value before any run ----------------------------------
+
+@pytest.mark.parametrize("grid, field, words", [
+    ({"scenario.speed_mps": [15.0, 1e6]}, "grid.scenario.speed_mps.1", ["less than or equal to 100"]),
+    ({"controller.side_slip.kp": [0.3, -1.0]}, "grid.controller.side_slip.kp.1", ["greater than or equal to 0"]),
+    ({"controller.kp": [0.3, 1e9]}, "grid.controller.kp.1", ["[0, 100]", "allow_implausible"]),
+    ({"vehicle.chassis.mass_kg": [318.0, 1e6]}, "grid.vehicle.chassis.mass_kg.1", ["[50, 10000]"]),
+])
+def test_sweep_grid_value_out_of_range_is_refused_at_load(grid, field, words):
+    """Such a value failed each of its runs after the compile (the stability map at 1e6 m/s:
+    18 failed runs, 4.7 min on the shared machine, exit 1); now the spec is refused at once."""
+    with pytest.raises(SweepSpecError) as err:
+        resolve_spec(tiny_spec(grid=grid))
+    assert f"field '{field}'" in str(err.value)
+    for w in words:
+        assert w in str(err.value), (w, str(err.value))
+
+
+def test_sweep_values_valid_in_combination_are_kept():
+    """A value that fails only with the base's other values (an onset of 8 s past the base's
+    duration, which the grid's other axis lengthens) is the runs' to report, not the spec's;
+    a fixed value counts as the base (allow_implausible fixed on lets a mass of 2e4 kg)."""
+    spec = resolve_spec(tiny_spec(grid={"scenario.onset_s": [1.0, 8.0], "scenario.duration_s": [3.0, 12.0]}))
+    assert spec.n_runs == 2 * 2 * 2
+    spec = resolve_spec(tiny_spec(fixed={"vehicle.allow_implausible": True},
+                                  grid={"vehicle.chassis.mass_kg": [318.0, 2e4]}))
+    assert spec.n_runs == 2 * 2
+
+
+@pytest.mark.parametrize("args, words", [
+    (("--speeds", "10,1e6"), ["grid.scenario.speed_mps.1", "100"]),
+    (("--amplitudes", "0.1,nan"), ["amplitude_rad", "finite"]),
+    (("--duration", "inf"), ["duration_s", "finite"]),
+])
+def test_stability_map_values(tmp_path, args, words):
+    err = cli("stability-map", "--out", tmp_path / "map", "--executor", "serial", *args)
+    for w in words:
+        assert w in err, (w, err)
+    assert not (tmp_path / "map" / "runs").exists() or not any((tmp_path / "map" / "runs").glob("*.parquet"))
+
+
+# --- steer CSV, calibration spec, evdiff linear --------------------------------------------------
+
+@pytest.mark.parametrize("content, words", [
+    ("time_s,steer_rad\n0,0\n1,.inf\n", ["line 3", "steer_rad", "finite"]),
+    (b"\x00\x01\x02", ["binary file"]),
+    ("time_s,steer_rad\n" + "".join(f"{i * 1e-3:.3f},0.01\n" for i in range(100_001)), ["100001 rows"]),
+])
+def test_bad_steer_csv(tmp_path, content, words):
+    err = cli("run", "--steer-csv", write(tmp_path, content, "steer.csv"))
+    for w in words:
+        assert w in err, (w, err)
+
+
+@pytest.mark.parametrize("content, words", [
+    (b"\x00binary", ["binary file"]),
+    ("vehicle: fsae-ev\nvehicle: fsae-ev\n", ["lines 1 and 2", "'vehicle' given twice"]),
+    ("a: [[[[" * 40 + "1" + "]]]]" * 40 + "\n", ["nested deeper"]),
+])
+def test_bad_calibration_spec_file(tmp_path, content, words):
+    err = cli("calibrate", write(tmp_path, content, "cal.yaml"), "--out", tmp_path / "out")
+    for w in words:
+        assert w in err, (w, err)
+    assert "no such calibration spec" in cli("calibrate", tmp_path, "--out", tmp_path / "out2")
+
+
+def test_linear_runaway_speed_list():
+    """2e5 speeds ran for minutes; more than 1000 are refused before a model is built."""
+    err = cli("linear", "--speeds", ",".join(str(5 + i * 1e-3) for i in range(20_000)))
+    assert "20000 speeds" in err and "1000" in err

@@ -30,9 +30,9 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from evdiff._yamlfile import line_of, problem, read_yaml
+from evdiff._yamlfile import read_yaml
 from evdiff.errors import EvdiffInputError, SweepSpecError
-from evdiff.sweeps.spec import SimulationOptions, _stable_hash
+from evdiff.sweeps.spec import SimulationOptions, _stable_hash, validation_message, where
 
 
 class CalibrationSpecError(EvdiffInputError):
@@ -188,12 +188,8 @@ class ResolvedCalibration:
         self.spec, self.origin, self.root = spec, origin, root
         base = Path(spec.base_dir) if spec.base_dir else Path.cwd()
 
-        def where(loc):
-            line = line_of(root, loc)
-            return f"{origin}, line {line}" if line else origin
-
         def fail(loc, msg):
-            raise CalibrationSpecError(f"{where(loc)}: field '{'.'.join(map(str, loc))}': {msg}")
+            raise CalibrationSpecError(f"{where(origin, root, loc)}: field '{'.'.join(map(str, loc))}': {msg}")
 
         # bounds
         self.bounds: list[tuple[float, float]] = []
@@ -228,7 +224,8 @@ class ResolvedCalibration:
         try:
             names_check = resolve_spec({"vehicle": spec.vehicle, "controllers": controllers,
                                         "scenario": "step-0.1", "fixed": lows, "base_dir": str(base),
-                                        "simulation": spec.simulation.model_dump()}, origin=origin)
+                                        "simulation": spec.simulation.model_dump()}, origin=origin,
+                                       check_values=False)  # the bounds: below, with the run built at each end
         except SweepSpecError as exc:
             msg = str(exc)
             for key in spec.parameters:
@@ -364,10 +361,5 @@ def resolve_calibration(data, origin: str = "<calibration spec>", root=None) -> 
     try:
         spec = CalibrationSpec.model_validate(data)
     except ValidationError as err:
-        msgs = []
-        for e in err.errors():
-            loc = tuple(x for x in e["loc"] if x not in ("str", "dict[str,any]", "bool", "float", "MetricTarget"))
-            line = line_of(root, loc)
-            msgs.append(f"{origin}{f', line {line}' if line else ''}: field '{'.'.join(map(str, loc))}': {problem(e)}")
-        raise CalibrationSpecError("; ".join(dict.fromkeys(msgs))) from None
+        raise CalibrationSpecError(validation_message(err, origin, root)) from None
     return ResolvedCalibration(spec, origin, root)

@@ -10,6 +10,13 @@ import typer
 
 from evdiff.cli import app
 from evdiff.cli._common import check_range, input_errors, parse_floats, print_json
+from evdiff.errors import EvdiffInputError
+
+
+MAX_SPEEDS = 1000
+"""Most speeds one ``--speeds`` takes: 0.1 m/s steps over the whole 0-100 m/s range, and
+about a second of linear models; 2e5 speeds (a runaway list) took minutes and printed a
+table no terminal holds."""
 
 
 def _check_speed(v: float, option: str) -> None:
@@ -97,6 +104,9 @@ def linear(
     with input_errors():
         if speeds is not None:
             values = parse_floats(speeds, "--speeds", "5,10,15")
+            if len(values) > MAX_SPEEDS:
+                raise EvdiffInputError(f"--speeds: {len(values)} speeds, more than {MAX_SPEEDS} (0.1 m/s steps over "
+                                       f"0-100 m/s); give fewer")
             for v in values:
                 _check_speed(v, "--speeds")
         else:

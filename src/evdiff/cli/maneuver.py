@@ -100,7 +100,10 @@ def maneuver_command(
             car = car.replace(**changes)
         car, controller = resolve(car, controller)  # a mechanical baseline: its car, equal torque
         # the one resolver (controllers.registry.resolve): a name, or module:Class with --allow-import
-        ctrl, _ = build_controller(controller, _parse_assignments(settings, "--set"), car, allow_import=allow_import)
+        ctrl, sample_time = build_controller(controller, _parse_assignments(settings, "--set"), car,
+                                             allow_import=allow_import)
+        if sample_time is not None:  # a manoeuvre's runs take the vehicle's: --set sample_time_s was ignored
+            car = car.replace(**{"controllers.sample_time_s": sample_time})
         if sensors is not None or estimator is not None:
             from evdiff.simulation.sensing import with_sensing
 

@@ -143,7 +143,7 @@ def build_controller(name: str, settings: dict, vehicle, allow_import: bool = Fa
         except Exception as exc:  # noqa: BLE001 - a user's class: any error of its constructor is input
             raise RunOptionError(f"--controller {name}: cannot make it with the --set values "
                                  f"({type(exc).__name__}: {exc})") from None
-        return controller, _sample_time(sample_time)
+        return controller, _sample_time(sample_time, vehicle)
     try:
         controller = cls(**settings)
         resolved = controller.settings(vehicle)
@@ -156,14 +156,20 @@ def build_controller(name: str, settings: dict, vehicle, allow_import: bool = Fa
         raise
     except (ValueError, TypeError) as exc:
         raise RunOptionError(str(exc)) from None
-    return controller, _sample_time(sample_time)
+    return controller, _sample_time(sample_time, vehicle)
 
 
-def _sample_time(sample_time):
+def _sample_time(sample_time, vehicle):
+    """A --set sample_time_s, held to the vehicle file's rules for controllers.sample_time_s
+    (> 0, its plausible range unless the vehicle allows implausible values)."""
     if sample_time is not None:
         if not isinstance(sample_time, (int, float)) or isinstance(sample_time, bool) or not sample_time > 0:
             raise RunOptionError(f"--set sample_time_s: must be a positive number of seconds, got {sample_time!r}")
         sample_time = float(sample_time)
+        try:
+            vehicle.replace(**{"controllers.sample_time_s": sample_time})
+        except EvdiffInputError as exc:
+            raise RunOptionError(f"--set sample_time_s={sample_time:g}: {exc}") from None
     return sample_time
 
 

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Mapping
 
 import numpy as np
-from pydantic import Field, ValidationError, create_model
+from pydantic import Field, ValidationError, create_model, field_validator
 
 from evdiff._jit import njit
 from evdiff._plausible import CheckedModel, plausible
@@ -82,7 +82,8 @@ def _channel_model(channel: str) -> type[SensorChannel]:
                               description=doc["quantum"].description)))
 
 
-_CH = {name: _channel_model(name) for name in SIGNAL_SCALES}
+CHANNELS = tuple(SIGNAL_SCALES)  # the sensor set's channels, in its order
+_CH = {name: _channel_model(name) for name in CHANNELS}
 
 
 class Sensors(CheckedModel):
@@ -103,11 +104,16 @@ class Sensors(CheckedModel):
     allow_implausible: bool = Field(
         default=False, description="accept values outside the plausible ranges (the physical bounds still hold)")
 
+    @field_validator(*CHANNELS, mode="before")
+    @classmethod
+    def _channel_as_data(cls, value):
+        """A :class:`SensorChannel` made in Python is checked as its channel's (its data again)."""
+        return value.model_dump() if isinstance(value, SensorChannel) else value
+
 
 SENSORS_HINT = "set allow_implausible: true at the top of the sensors file if you mean it"
 
 
-CHANNELS = ("yaw_rate", "ax", "ay", "wheel_speed", "steer", "speed_over_ground", "motor_torque")
 # the sensed signals, each a row of the measurement vector; the four wheels share a channel
 SIGNALS = (("yaw_rate", "yaw_rate", M_R), ("ax", "ax", M_AX), ("ay", "ay", M_AY),
            ("wheel_speed_fl", "wheel_speed", M_W1), ("wheel_speed_fr", "wheel_speed", M_W1 + 1),

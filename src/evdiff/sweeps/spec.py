@@ -216,9 +216,26 @@ class SweepSpec(_Model):
 
 
 # -- loading ------------------------------------------------------------------------------
-def _where(origin: str, root, loc) -> str:
+def where(origin: str, root, loc) -> str:
+    """``ORIGIN, line N`` of the field at ``loc`` (just ``ORIGIN`` when no line is known)."""
     line = line_of(root, loc)
     return f"{origin}, line {line}" if line else origin
+
+
+# the union members and wrapped types pydantic names in an error's location (the member it
+# tried), which are no part of the field's path in the file
+_NOT_FIELDS = ("str", "dict[str,any]", "bool", "float", "MetricTarget")
+
+
+def validation_message(err: ValidationError, origin: str, root=None) -> str:
+    """One message of a spec file's pydantic ``err``: each error as ``ORIGIN, line N:
+    field 'a.b': problem``, the same one once (sweep and calibration specs alike)."""
+    msgs = []
+    for e in err.errors():
+        loc = tuple(x for x in e["loc"] if x not in _NOT_FIELDS)
+        field = ".".join(str(x) for x in loc) or "(top level)"
+        msgs.append(f"{where(origin, root, loc)}: field '{field}': {problem(e)}")
+    return "; ".join(dict.fromkeys(msgs))
 
 
 def load_spec(path: str | Path, allow_import: bool = False, max_runs: int = MAX_RUNS) -> "ResolvedSpec":
@@ -235,10 +252,11 @@ def load_spec(path: str | Path, allow_import: bool = False, max_runs: int = MAX_
 
 
 def resolve_spec(data, origin: str = "<sweep spec>", root=None, allow_import: bool = False,
-                 max_runs: int = MAX_RUNS) -> "ResolvedSpec":
+                 max_runs: int = MAX_RUNS, check_values: bool = True) -> "ResolvedSpec":
     """Validate a mapping (or a :class:`SweepSpec`) into a :class:`ResolvedSpec`: the one
     path every spec takes, whose errors are :class:`SweepSpecError` naming the origin
-    (file) and the field."""
+    (file) and the field. ``check_values``: each value against its field's bounds before any
+    run (off only for a caller that builds the runs at those values itself)."""
     if isinstance(data, SweepSpec):
         spec = data
     else:
@@ -247,15 +265,9 @@ def resolve_spec(data, origin: str = "<sweep spec>", root=None, allow_import: bo
         try:
             spec = SweepSpec.model_validate(data)
         except ValidationError as err:
-            msgs = []
-            for e in err.errors():
-                loc = tuple(e["loc"])
-                # pydantic reports the union member tried; drop it from the field path
-                loc = tuple(x for x in loc if x not in ("str", "dict[str,any]"))
-                field = ".".join(str(x) for x in loc) or "(top level)"
-                msgs.append(f"{_where(origin, root, loc)}: field '{field}': {problem(e)}")
-            raise SweepSpecError("; ".join(dict.fromkeys(msgs))) from None
-    return ResolvedSpec(spec, origin=origin, root=root, allow_import=allow_import, max_runs=max_runs)
+            raise SweepSpecError(validation_message(err, origin, root)) from None
+    return ResolvedSpec(spec, origin=origin, root=root, allow_import=allow_import, max_runs=max_runs,
+                        check_values=check_values)
 
 
 def _kind(v) -> str:
@@ -299,7 +311,7 @@ class ResolvedSpec:
     makes (:meth:`runs`). ``context`` is what every run shares (sent once per chunk)."""
 
     def __init__(self, spec: SweepSpec, origin: str = "<sweep spec>", root=None, allow_import: bool = False,
-                 max_runs: int = MAX_RUNS):
+                 max_runs: int = MAX_RUNS, check_values: bool = True):
         from evdiff.controllers.registry import resolve as resolve_controller
         from evdiff.parameters.vehicle import load_vehicle
         from evdiff.scenarios.scenario import Scenario, load_scenario
@@ -308,7 +320,7 @@ class ResolvedSpec:
         base = Path(spec.base_dir) if spec.base_dir else Path.cwd()
 
         def fail(loc, msg):
-            raise SweepSpecError(f"{_where(origin, root, loc)}: field '{'.'.join(map(str, loc))}': {msg}")
+            raise SweepSpecError(f"{where(origin, root, loc)}: field '{'.'.join(map(str, loc))}': {msg}")
 
         # vehicle: a preset name or a path relative to the spec file
         vname = spec.vehicle
@@ -370,6 +382,8 @@ class ResolvedSpec:
             fail(("grid",) if spec.grid else ("monte_carlo", "samples"),
                  f"the spec makes {self.n_runs:.3g} runs ({' x '.join(sizes)}), more than the limit of "
                  f"{max_runs} runs; raise it with --max-runs (max_runs= in Python) if you mean it")
+        if check_values:
+            self._check_each_value(fail)
         self.context = {
             "vehicle": self.vehicle.model_dump(mode="json"),
             "scenario": self.scenario.model_dump(mode="json"),
@@ -418,6 +432,60 @@ class ResolvedSpec:
                     where = f"index {loc[-1]}" if isinstance(loc[-1], int) else "a value"
                     fail(loc, f"{where} of '{col}' is {_kind(v)} ({v!r}) while its other values are "
                               f"{_kind(first)}s ({first!r} at {'.'.join(map(str, first_loc))})")
+
+    def _each_value(self):
+        """(column, loc, value) of every fixed and grid value and every choice of a draw."""
+        spec = self.spec
+        for k, v in spec.fixed.items():
+            yield self.columns[k], ("fixed", k), v
+        for k, vs in spec.grid.items():
+            for i, v in enumerate(vs):
+                yield self.columns[k], ("grid", k, i), v
+        for k, d in (spec.monte_carlo.parameters.items() if spec.monte_carlo else ()):
+            for i, v in enumerate(d.values if d.dist == "choice" else ()):
+                yield self.columns[k], ("monte_carlo", "parameters", k, "values", i), v
+
+    def _check_each_value(self, fail) -> None:
+        """Each value against its own field's bounds and plausible range, on the base with the
+        fixed values, before any run is made (a speed of 1e6 m/s on the grid failed each of
+        its runs, after compiling). Only an error of that field itself refuses the spec: one
+        of a combination (an onset past a duration another grid value lengthens) is the
+        runs' to report."""
+        from evdiff.controllers.registry import make_controller, names
+        from evdiff.scenarios.scenario import Scenario
+
+        fixed = {self.columns[k]: v for k, v in self.spec.fixed.items()}
+        vehicle_fixed = {c.split(".", 1)[1]: v for c, v in fixed.items() if c.startswith("vehicle.")}
+        try:
+            vehicle = self.vehicle.replace(**vehicle_fixed) if vehicle_fixed else self.vehicle
+        except EvdiffInputError as exc:
+            key = next((k for k in self.spec.fixed if f"field '{self.columns[k].split('.', 1)[1]}'" in str(exc)), None)
+            fail(("fixed", key) if key else ("fixed",), str(exc))
+        scen = {**self.scenario.model_dump(), **{c.split(".", 1)[1]: v for c, v in fixed.items()
+                                                 if c.startswith("scenario.")}}
+        builtin = [c for c in self.spec.controllers if c in names()]
+        for col, loc, v in self._each_value():
+            prefix, key = col.split(".", 1)
+            if prefix == "scenario":
+                try:
+                    Scenario.model_validate({**scen, key: v})
+                except ValidationError as err:
+                    own = [e for e in err.errors() if e["loc"] and str(e["loc"][0]) == key]
+                    if own:
+                        fail(loc, f"{v!r}: {problem(own[0], show_input=False)}")
+            elif prefix == "vehicle":
+                try:
+                    vehicle.replace(**{key: v})
+                except EvdiffInputError as exc:
+                    if f"field '{key}'" in str(exc):
+                        fail(loc, str(exc))
+            else:
+                for c in builtin:  # (a user's class takes its settings as it likes)
+                    try:
+                        make_controller(c, **{key: v}).settings(vehicle)
+                    except ValueError as exc:
+                        if f": setting '{key}':" in str(exc):  # not "unknown setting": another's section
+                            fail(loc, str(exc))
 
     def _controller_settings(self) -> set[str]:
         from evdiff.controllers.registry import make_controller, names
