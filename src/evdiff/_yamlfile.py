@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import re
+import stat
 from pathlib import Path
 from typing import Annotated
 
@@ -63,10 +64,15 @@ def read_text(path, error_cls, what: str = "file", *, lenient: bool = False) -> 
     if p.is_dir():
         raise error_cls(f"{p}: is a folder, not a {what}")
     try:
-        size = p.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise error_cls(f"{p}: {size} bytes, more than a {what} can be ({MAX_FILE_BYTES} bytes)")
-        raw = p.read_bytes()
+        st = p.stat()
+        if not stat.S_ISREG(st.st_mode):  # /dev/zero was read for ever, a FIFO blocks the open
+            raise error_cls(f"{p}: not a regular file (a device, a pipe or a socket), not a {what}")
+        if st.st_size > MAX_FILE_BYTES:
+            raise error_cls(f"{p}: {st.st_size} bytes, more than a {what} can be ({MAX_FILE_BYTES} bytes)")
+        with p.open("rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)  # a file that grows while it is read is cut off here
+        if len(raw) > MAX_FILE_BYTES:
+            raise error_cls(f"{p}: more than a {what} can be ({MAX_FILE_BYTES} bytes)")
     except FileNotFoundError:
         raise error_cls(f"{p}: no such {what}") from None
     except OSError as exc:

@@ -6,6 +6,7 @@ Almost every case fails at validation, so nothing is simulated and the module is
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from pathlib import Path
 
@@ -84,6 +85,19 @@ def test_folder_and_unreadable_file(tmp_path):
     if not readable:  # root reads everything
         assert "cannot read" in cli("run", "--vehicle", p)
     p.chmod(0o644)
+
+
+@pytest.mark.skipif(not (hasattr(os, "mkfifo") and Path("/dev/zero").exists()), reason="needs /dev/zero and FIFOs")
+def test_device_and_pipe_are_refused_without_reading(tmp_path):
+    """/dev/zero as a vehicle, sensors or steer file was read for ever (the size check saw 0
+    bytes), a FIFO blocked the open: both are refused as not a regular file."""
+    fifo = tmp_path / "car.yaml"
+    os.mkfifo(fifo)
+    for option in ("--vehicle", "--sensors", "--steer-csv"):
+        for path in ("/dev/zero", fifo):
+            assert "not a regular file" in cli("run", option, path)
+    with pytest.raises(ScenarioError, match="not a regular file"):
+        load_scenario(fifo)
 
 
 def test_alias_bomb_is_refused_quickly(tmp_path):
