@@ -514,6 +514,20 @@ def test_sweep_grid_value_out_of_range_is_refused_at_load(grid, field, words):
         assert w in str(err.value), (w, str(err.value))
 
 
+@pytest.mark.parametrize("simulation, field, words", [
+    ({"sensors": "/dev/zero"}, "simulation.sensors", ["not a regular file"]),
+    ({"estimator": "kalman"}, "simulation.estimator", ["unknown estimator 'kalman'"]),
+    ({"sample_time_s": 10.0}, "simulation.sample_time_s", ["[1e-05, 0.1]"]),
+])
+def test_sweep_simulation_options_are_checked_at_load(simulation, field, words):
+    """These were taken by the spec and failed every run (all runs failed: exit 1)."""
+    with pytest.raises(SweepSpecError) as err:
+        resolve_spec(tiny_spec(simulation=simulation))
+    assert f"field '{field}'" in str(err.value)
+    for w in words:
+        assert w in str(err.value), (w, str(err.value))
+
+
 def test_sweep_values_valid_in_combination_are_kept():
     """A value that fails only with the base's other values (an onset of 8 s past the base's
     duration, which the grid's other axis lengthens) is the runs' to report, not the spec's;

@@ -384,6 +384,7 @@ class ResolvedSpec:
                  f"{max_runs} runs; raise it with --max-runs (max_runs= in Python) if you mean it")
         if check_values:
             self._check_each_value(fail)
+        self._check_simulation(fail)
         self.context = {
             "vehicle": self.vehicle.model_dump(mode="json"),
             "scenario": self.scenario.model_dump(mode="json"),
@@ -486,6 +487,25 @@ class ResolvedSpec:
                     except ValueError as exc:
                         if f": setting '{key}':" in str(exc):  # not "unknown setting": another's section
                             fail(loc, str(exc))
+
+    def _check_simulation(self, fail) -> None:
+        """The simulation options every run takes, once before any run (a bad sensors file, an
+        unknown estimator or a 10 s sample time failed each run): the sensors as the runs load
+        them, the estimator by name, the sample time by the vehicle file's rule for it."""
+        from evdiff.sensing.estimators.registry import estimator
+        from evdiff.sensing.sensors import load_sensors
+
+        sim = self.spec.simulation
+        checks = [(("simulation", "sensors"), sim.sensors, load_sensors),
+                  (("simulation", "estimator"), sim.estimator, estimator),
+                  (("simulation", "sample_time_s"), sim.sample_time_s,
+                   lambda ts: self.vehicle.replace(**{"controllers.sample_time_s": ts}))]
+        for loc, value, check in checks:
+            if value is not None:
+                try:
+                    check(value)
+                except EvdiffInputError as exc:
+                    fail(loc, str(exc))
 
     def _controller_settings(self) -> set[str]:
         from evdiff.controllers.registry import make_controller, names
