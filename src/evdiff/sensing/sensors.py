@@ -89,7 +89,9 @@ _CH = {name: _channel_model(name) for name in CHANNELS}
 class Sensors(CheckedModel):
     """The controller's sensor set. ``speed_over_ground`` None: the car has no GNSS (its
     row then reads NaN, so nothing can use the true value by mistake). Values outside a
-    channel's plausible range are refused unless the set says ``allow_implausible: true``."""
+    channel's plausible range are refused unless the set says ``allow_implausible: true``
+    (read through :func:`load_sensors`, a file or a mapping, which hands the override to the
+    channels; ``Sensors(...)`` made directly holds every channel to its range)."""
 
     yaw_rate: _CH["yaw_rate"] = Field(default_factory=_CH["yaw_rate"], description="gyro, rad/s")
     ax: _CH["ax"] = Field(default_factory=_CH["ax"], description="longitudinal accelerometer, m/s^2")
