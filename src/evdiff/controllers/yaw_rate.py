@@ -86,7 +86,8 @@ class YawRatePI(Section):
 
 class YawRateSMC(Section):
     """yaw-rate-smc: sliding mode on s = r - r_ref. Plausible: K from 1 N m to 1e5 N m (as the
-    |dT| limit), Phi from 1e-4 to 10 rad/s (10 rad/s is past any car's yaw rate: no switch)."""
+    |dT| limit), Phi from 1e-7 rad/s (in effect the bare sign switch, which one may want to
+    compare with) to 10 rad/s (past any car's yaw rate: no switch at all)."""
 
     switching_gain_Nm: float = Field(
         default=400.0, gt=0, json_schema_extra=plausible(1.0, 1e5),
@@ -94,7 +95,7 @@ class YawRateSMC(Section):
                     "understeer in the 0.1 rad step needs beyond the linear equivalent control, and below the "
                     "motors' cap, so the switching term dominates the model error without saturating")
     boundary_layer_radps: float = Field(
-        default=0.02, gt=0, json_schema_extra=plausible(1e-4, 10.0),
+        default=0.02, gt=0, json_schema_extra=plausible(1e-7, 10.0),
         description="Phi (rad/s): inside abs(s) < Phi the switch is the linear K/Phi (20000 N m s/rad, a yaw "
                     "pole near -(b22/R)(K/Phi) = -210 1/s, a fifth of the 1 kHz sampling rate), which stops "
                     "the chattering of a pure sign switch; 2 % of the 0.1 rad step's r*")
