@@ -140,15 +140,16 @@ def test_unreachable_scheduler_is_one_line(tiny_spec, write_spec, tmp_path):
 
 
 def test_nothing_succeeded_exits_nonzero_and_bad_out_costs_nothing(tmp_path):
-    """A stability map whose every run is refused (a negative speed) says no run
+    """A stability map whose every run is refused (side-slip-pid on a car with one axle motor:
+    refused by each run; a negative speed is now refused at load, exit 2) says no run
     succeeded and exits 1; an --out below a file exits 2 before any run."""
-    args = ["stability-map", "--controllers", "equal-torque", "--amplitudes", "0.05", "--duration", "1",
-            "--executor", "serial", "--no-progress"]
-    res = runner.invoke(app, [*args, "--speeds", "-5", "--out", str(tmp_path / "m")])
+    args = ["stability-map", "--amplitudes", "0.05", "--duration", "1", "--executor", "serial", "--no-progress"]
+    res = runner.invoke(app, [*args, "--vehicle", "fsae-ev-lsd", "--controllers", "side-slip-pid", "--speeds", "10",
+                              "--out", str(tmp_path / "m")])
     assert res.exit_code == 1, res.output
     assert "no run succeeded" in res.output
     assert load_results(tmp_path / "m" / "runs")["error"].notna().all()
     afile = tmp_path / "afile"
     afile.write_text("x")
-    res = runner.invoke(app, [*args, "--speeds", "10", "--out", str(afile / "m")])
+    res = runner.invoke(app, [*args, "--controllers", "equal-torque", "--speeds", "10", "--out", str(afile / "m")])
     assert res.exit_code == 2 and "is a file" in res.output, res.output
