@@ -6,7 +6,8 @@ vehicle: fsae-ev
 controllers: [equal-torque, side-slip-pid]
 scenario: {kind: step, amplitude_rad: 0.1, speed_mps: 15.0}
 fixed:
-  vehicle.powertrain.time_constant_s: 0.01     # a 10 ms motor lag in every run
+  vehicle.powertrain.motors.rr.time_constant_s: 0.01   # a 10 ms motor lag in every run
+  vehicle.powertrain.motors.rl.time_constant_s: 0.01
 grid:
   vehicle.tyre.road_friction_scale: [0.5, 0.75, 1.0]
   scenario.speed_mps: [10.0, 15.0, 20.0]

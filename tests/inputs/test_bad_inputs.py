@@ -557,6 +557,7 @@ def test_stability_map_values(tmp_path, args, words):
     ("time_s,steer_rad\n0,0\n1,.inf\n", ["line 3", "steer_rad", "finite"]),
     (b"\x00\x01\x02", ["binary file"]),
     ("time_s,steer_rad\n" + "".join(f"{i * 1e-3:.3f},0.01\n" for i in range(100_001)), ["100001 rows"]),
+    ("time_s,steer_rad,time_s\n0,0,5\n1,0.01,6\n", ["line 1", "'time_s' appears more than once"]),
 ])
 def test_bad_steer_csv(tmp_path, content, words):
     err = cli("run", "--steer-csv", write(tmp_path, content, "steer.csv"))

@@ -236,6 +236,10 @@ def read_steer_csv(path: str | Path) -> tuple[list[float], list[float]]:
         raise ScenarioError(f"{path}, line {head_line}: no column {', '.join(map(repr, missing))} in the header "
                             f"(give the columns {', '.join(STEER_CSV_COLUMNS)}; first columns found: "
                             f"{quote(','.join(head[:4]))})")
+    twice = [c for c in STEER_CSV_COLUMNS if head.count(c) > 1]
+    if twice:
+        raise ScenarioError(f"{path}, line {head_line}: column {', '.join(map(repr, twice))} appears more than once "
+                            f"in the header; give each of {', '.join(STEER_CSV_COLUMNS)} once")
     cols = [head.index(c) for c in STEER_CSV_COLUMNS]
     limit = 100_000
     if len(rows) - 1 > limit:
