@@ -104,6 +104,10 @@ def sweep(
     workers: WorkersOpt = None,
     chunk_size: Annotated[Optional[int], typer.Option("--chunk-size", min=1, help="Runs per task (default: the "
                                                       "spec's, else automatic).")] = None,
+    batch_size: Annotated[Optional[int], typer.Option("--batch-size", min=1, help="Runs of one (car, driver, "
+                                                      "controller) combination a chunk runs back to back in one "
+                                                      "compiled call (default 16; 1: one by one). Results are "
+                                                      "the same either way.")] = None,
     no_progress: NoProgressOpt = False,
     as_json: JsonOpt = False,
     allow_import: AllowImportOpt = False,
@@ -119,7 +123,8 @@ def sweep(
         check_output_folder(out)
         sw = Sweep.from_file(spec, allow_import=allow_import, max_runs=max_runs)
         df = _run_guarded(lambda: sw.run(out, executor=executor, workers=workers, scheduler=scheduler,
-                                         progress=not no_progress, chunk_size=chunk_size, timeout_s=timeout))
+                                         progress=not no_progress, chunk_size=chunk_size, timeout_s=timeout,
+                                         batch_size=batch_size))
     s = sw.summary
     lines = [*_summary_lines(s, df), f"results: {out} (evdiff.sweeps.load_results or pandas.read_parquet)"]
     _finish(s, df, lines, as_json, {"results_dir": str(out)})
