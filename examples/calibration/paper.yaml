@@ -1,7 +1,7 @@
 # Fit what the paper (Fu et al., IJEHV 2014) leaves open to its Table 2 and its qualitative
 # results; the best point is the preset fsae-ev-paper. Run (README: time, and how the preset
 # is made from best.yaml):
-#   evdiff calibrate examples/calibration/paper.yaml --out out/calib-paper --executor processes --workers 2
+#   evdiff calibrate examples/calibration/paper.yaml --out out/calib-paper --executor serial
 #
 # Targets, each one of the paper's 12 runs (4 tests x 3 methods, 15 m/s):
 # - Table 2 (0.1 rad step, 0.1 rad sine): e_beta and e_r of each method, fitted by ratio
@@ -13,17 +13,25 @@
 # The proposed method's yaw rate within 5 % of r* in the step follows from its Table 2 e_r
 # (0.0019 rad/s, 0.2 % of r* = 0.98 rad/s) and is checked by evdiff reproduce's claims.
 name: paper
-vehicle: fsae-ev
+# fsae-ev with the wheel-slip limiter on (that file's header and docs/calibration.md section 8 say
+# why: without it, the PID and then equal torque spin up the lifting inner rear wheel in the
+# 0.12 rad step before Ackermann spins, at every grip where the PID can come near r*)
+vehicle: fsae-ev-slip-limit.yaml
 parameters:
   # cornering stiffness: the paper's TTC fit is not public; a slick's cornering stiffness
   # varies by about +-30 % with compound, temperature and wear, so 0.7-1.4 of the FSAE file's
   vehicle.tyre.scaling.LKY: [0.7, 1.4]
-  # road grip (LMUX = LMUY scale on the rig fit, mu_y ~3 at 1000 N): 0.4 (mu_y ~1.2, a slick
-  # on a cool or dusty track) to 0.7 (above dry asphalt's 0.5-0.6). The paper's results need
-  # a band: grip for the 1.5 g of the 0.1 rad step (the PID's yaw rate on r*), too little for
-  # the 1.8 g of the 0.12 rad step with Ackermann (it spins); a wider box (0.3-1.0 was tried)
-  # spends DE's budget where one of the two cannot happen
-  vehicle.tyre.road_friction_scale: [0.4, 0.7]
+  # tyre load sensitivity, through the nominal load FNOMIN (1000 N in the file) the Magic
+  # Formula's dfz = (Fz - LFZO FNOMIN) / (LFZO FNOMIN) is taken from: 0.7-1.3 scales how fast
+  # the friction (PDY2 = -0.5 per nominal load) and the cornering stiffness fall with load by
+  # 1/1.3-1/0.7, the +-30 % the unpublished TTC fit may differ by. It decides which axle
+  # saturates first under load transfer: lower is more sensitive
+  vehicle.tyre.scaling.LFZO: [0.7, 1.3]
+  # road grip (LMUX = LMUY scale on the rig fit, mu_y ~3 at 1000 N): 0.5 (mu_y ~1.5 at 1000 N,
+  # barely the 1.4 g the PID needs for r* in the 0.1 rad step before load transfer takes its
+  # share; single runs put the PID at 0.88 r* at 0.55) to 1.0 (the rig fit as measured,
+  # fsae-ev's own; the fit's earlier upper bound of 0.7 was where its best point ended)
+  vehicle.tyre.road_friction_scale: [0.5, 1.0]
   # front share of roll stiffness and of roll damping: 0.3 (rear-biased, an oversteering
   # set-up: the rear axle takes most of the load transfer) to 0.8 (strongly front-biased), the
   # range FSAE set-ups span; beyond it one axle carries nearly all the transfer
@@ -60,5 +68,5 @@ orders:  # Table 2's rankings, smallest first
   - {metric: e_r, targets: [sine01-PID, sine01-Ack, sine01-ET]}
 # graded: an infeasible point's penalty says how far it is from feasible (docs/calibration.md 2);
 # 100 exceeds any feasible cost here (12 ratio residuals of at most ~3 each: ~100 only if all are 3x off)
-optimizer: {method: differential-evolution, max_evaluations: 480, seed: 1, popsize: 8, polish: false,
+optimizer: {method: differential-evolution, max_evaluations: 672, seed: 1, popsize: 8, polish: false,
             penalty: 100.0, graded: true}

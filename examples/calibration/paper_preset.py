@@ -1,10 +1,10 @@
 """Make the preset fsae-ev-paper from a fit of paper.yaml (README, "Calibration"):
 
-    evdiff calibrate examples/calibration/paper.yaml --out out/calib-paper --executor processes --workers 2
+    evdiff calibrate examples/calibration/paper.yaml --out out/calib-paper --executor serial
     python examples/calibration/paper_preset.py out/calib-paper
 
-It takes the fit's best.yaml (fsae-ev's own file with the fitted values put in), names the
-car fsae-ev-paper, says where it comes from, and shortens each fitted value's mark to
+It takes the fit's best.yaml (the spec's car, fsae-ev-slip-limit.yaml: fsae-ev with the
+wheel-slip limiter on, with the fitted values put in), names the car fsae-ev-paper, says where it comes from, and shortens each fitted value's mark to
 ``# fitted: ...`` with its bounds and fsae-ev's value, then writes
 src/evdiff/parameters/presets/fsae-ev-paper.yaml.
 """
@@ -21,14 +21,16 @@ HEADER = """\
 # fsae-ev-paper: fsae-ev (the paper's car, Fu et al., Table 1) with the values the paper does not
 # give fitted to the paper's own results: its Table 2 (e_beta, e_r within 2x, and their orderings)
 # and its stability verdicts (Ackermann loses the car in the 0.12 rad step and the 0.13 rad sine,
-# the other methods hold). Lines marked "fitted" are the fit's; every other value is fsae-ev's,
-# with its reason. Regenerate (README, "Calibration"):
-#   evdiff calibrate examples/calibration/paper.yaml --out out/calib-paper --executor processes --workers 2
+# the other methods hold). Lines marked "fitted" are the fit's; one other value differs from
+# fsae-ev: the wheel-slip limiter is on (controllers.slip_limit; docs/calibration.md section 8:
+# without it the 1.8 g tests lift the inner rear wheel and any drive torque spins it up). Every
+# other value is fsae-ev's, with its reason. Regenerate (README, "Calibration"):
+#   evdiff calibrate examples/calibration/paper.yaml --out out/calib-paper --executor serial
 #   python examples/calibration/paper_preset.py out/calib-paper
 """
 SOURCE = ('source: "fsae-ev (Table 1 of Fu, Hoseinnezhad, Bab-Hadiashar & Jazar, IJEHV 6(2), 2014) with the '
           'values the paper leaves open fitted by evdiff calibrate to its Table 2 and stability results '
-          '(examples/calibration/paper.yaml)"')
+          '(examples/calibration/paper.yaml), wheel-slip limiter on"')
 MARK = re.compile(r"# fitted(?: \(was ([^)]*)\))?: targets .*?, bounds (\[[^\]]*\])(, NOT identified by the targets)?$")
 
 

@@ -1,6 +1,7 @@
 """The shipped fsae-ev-paper preset is what examples/calibration/paper.yaml fits (the fit is
 not re-run here): it loads, every fitted value lies within the spec's bounds and is marked,
-and every value the spec does not fit is fsae-ev's."""
+every value the spec does not fit is that of the spec's car, and that car is fsae-ev with
+only the wheel-slip limiter switched on."""
 
 from __future__ import annotations
 
@@ -42,10 +43,22 @@ def test_preset_values_within_the_fit_bounds_and_marked():
         assert "# fitted:" in line and "bounds" in line, line
 
 
-def test_everything_else_is_fsae_ev():
-    """The fit changes only what the spec names: every other value equals fsae-ev's."""
-    fitted = {_file_path(n) for n in yaml.safe_load(SPEC.read_text())["parameters"]}
-    paper = _flatten(load_vehicle("fsae-ev-paper").model_dump(exclude={"base_dir"}))
-    base = _flatten(load_vehicle("fsae-ev").model_dump(exclude={"base_dir"}))
-    differ = {k for k in paper.keys() | base.keys() if paper.get(k) != base.get(k)} - {"name", "source"}
+def _differ(a: str, b: str) -> set:
+    va, vb = (_flatten(load_vehicle(v).model_dump(exclude={"base_dir"})) for v in (a, b))
+    return {k for k in va.keys() | vb.keys() if va.get(k) != vb.get(k)} - {"name", "source"}
+
+
+def test_everything_else_is_the_spec_car():
+    """The fit changes only what the spec names: every other value equals the spec's car's."""
+    spec = yaml.safe_load(SPEC.read_text())
+    fitted = {_file_path(n) for n in spec["parameters"]}
+    differ = _differ("fsae-ev-paper", str(SPEC.parent / spec["vehicle"]))
     assert differ <= fitted, differ - fitted
+
+
+def test_the_spec_car_is_fsae_ev_with_the_slip_limiter_on():
+    """The spec's car departs from fsae-ev in one value, the one docs/calibration.md section 8
+    argues for; a change slipped into the copy would make fsae-ev-paper differ unexplained."""
+    spec = yaml.safe_load(SPEC.read_text())
+    assert _differ(str(SPEC.parent / spec["vehicle"]), "fsae-ev") == {"controllers.slip_limit.enabled"}
+    assert load_vehicle(str(SPEC.parent / spec["vehicle"])).controllers.slip_limit.enabled

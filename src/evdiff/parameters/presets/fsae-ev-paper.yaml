@@ -1,12 +1,14 @@
 # fsae-ev-paper: fsae-ev (the paper's car, Fu et al., Table 1) with the values the paper does not
 # give fitted to the paper's own results: its Table 2 (e_beta, e_r within 2x, and their orderings)
 # and its stability verdicts (Ackermann loses the car in the 0.12 rad step and the 0.13 rad sine,
-# the other methods hold). Lines marked "fitted" are the fit's; every other value is fsae-ev's,
-# with its reason. Regenerate (README, "Calibration"):
-#   evdiff calibrate examples/calibration/paper.yaml --out out/calib-paper --executor processes --workers 2
+# the other methods hold). Lines marked "fitted" are the fit's; one other value differs from
+# fsae-ev: the wheel-slip limiter is on (controllers.slip_limit; docs/calibration.md section 8:
+# without it the 1.8 g tests lift the inner rear wheel and any drive torque spins it up). Every
+# other value is fsae-ev's, with its reason. Regenerate (README, "Calibration"):
+#   evdiff calibrate examples/calibration/paper.yaml --out out/calib-paper --executor serial
 #   python examples/calibration/paper_preset.py out/calib-paper
 name: fsae-ev-paper
-source: "fsae-ev (Table 1 of Fu, Hoseinnezhad, Bab-Hadiashar & Jazar, IJEHV 6(2), 2014) with the values the paper leaves open fitted by evdiff calibrate to its Table 2 and stability results (examples/calibration/paper.yaml)"
+source: "fsae-ev (Table 1 of Fu, Hoseinnezhad, Bab-Hadiashar & Jazar, IJEHV 6(2), 2014) with the values the paper leaves open fitted by evdiff calibrate to its Table 2 and stability results (examples/calibration/paper.yaml), wheel-slip limiter on"
 
 chassis:
   mass_kg: 318.0                 # Table 1
@@ -26,8 +28,8 @@ chassis:
 suspension:
   roll_stiffness_Nm_per_rad: 51500.0   # Table 1 (total k)
   roll_damping_Nms_per_rad: 6669.0     # Table 1 (total c)
-  roll_stiffness_front_fraction: 0.789594  # fitted: examples/calibration/paper.yaml, bounds [0.3, 0.8]; fsae-ev: 0.70
-  roll_damping_front_fraction: 0.793309  # fitted: examples/calibration/paper.yaml, bounds [0.3, 0.8]; fsae-ev: 0.70
+  roll_stiffness_front_fraction: 0.508607  # fitted: examples/calibration/paper.yaml, bounds [0.3, 0.8]; fsae-ev: 0.70
+  roll_damping_front_fraction: 0.732027  # fitted: examples/calibration/paper.yaml, bounds [0.3, 0.8]; fsae-ev: 0.70
   roll_centre_height_front_m: 0.03     # not given: typical FSAE front roll centre (docs/linear-model.md section 7: 0.03-0.05 m). The paper's remark "roll centres at wheel-centre height" would leave a 6 cm roll lever and 0.2 deg/g of roll, far below the 0.5-1.5 deg/g of real FSAE cars and at odds with the paper's stress on roll
   roll_centre_height_rear_m: 0.05      # not given: typical FSAE rear roll centre, a little above the front
   roll_steer_front_rad_per_rad: 0.0    # not given: FSAE suspensions are laid out for near-zero bump/roll steer; exposed for study (docs/linear-model.md section 6, case C uses -0.05/+0.03)
@@ -68,8 +70,9 @@ brakes:                     # not in the paper (its tests hold speed); for braki
 tyre:
   file: FSAE_Defaults_PKX2_0.tir  # not given (the paper's TTC fit is not public): MFeval's FSAE_Defaults.tir with PKX2 = 0, because with -80 the slip stiffness turns negative above 1625 N, which a loaded rear wheel reaches
   scaling:  # not given: the file's [SCALING_COEFFICIENTS] as fitted (all 1). A factor here (e.g. LKY: 0.8, any MF 6.1 L-name) replaces the file's; road_friction_scale then multiplies LMUX and LMUY
-    LKY: 1.19744  # fitted: examples/calibration/paper.yaml, bounds [0.7, 1.4]; fsae-ev: not set (the tyre file, 1)
-  road_friction_scale: 0.698325  # fitted: examples/calibration/paper.yaml, bounds [0.4, 0.7]; fsae-ev: 1.0
+    LKY: 1.37883  # fitted: examples/calibration/paper.yaml, bounds [0.7, 1.4]; fsae-ev: not set (the tyre file, 1)
+    LFZO: 1.22392  # fitted: examples/calibration/paper.yaml, bounds [0.7, 1.3]; fsae-ev: not set (the tyre file, 1)
+  road_friction_scale: 0.617356  # fitted: examples/calibration/paper.yaml, bounds [0.5, 1]; fsae-ev: 1.0
   pressure_Pa: null               # the file's INFLPRES (85 kPa, its nominal)
 
 controllers:
@@ -83,8 +86,8 @@ controllers:
     ki_Nm_per_rad: 600.0   # not given: integral time 0.1 s, fast against the 5 s test
     speed_source: demanded  # which speed feeds vr in E1: the driver's demand (the wheel loops then also hold speed); 'measured' uses the rear-axle centre speed
   side_slip:
-    kp: 0.139538  # fitted: examples/calibration/paper.yaml, bounds [0, 1]; fsae-ev: 0.3
-    ki_per_s: 0.722139  # fitted: examples/calibration/paper.yaml, bounds [0.2, 4]; fsae-ev: 3.0
+    kp: 0.927944  # fitted: examples/calibration/paper.yaml, bounds [0, 1]; fsae-ev: 0.3
+    ki_per_s: 2.60897  # fitted: examples/calibration/paper.yaml, bounds [0.2, 4]; fsae-ev: 3.0
     kd_s: 0.01              # not given: the paper's PID; 10 ms of derivative action (through the 10 ms filter) trims the first side-slip overshoot after a step
     feedforward: false      # the paper's controller is feedback only; set true to add dT* (E24)
     handover_speed_mps: 5.0  # not given: below ~5 m/s Z2 -> 0 and dT* explodes (docs/linear-model.md section 6), so hand over to an open differential
@@ -92,6 +95,6 @@ controllers:
     max_torque_difference_Nm: 1000.0  # not given: twice the motor cap, i.e. never the binding limit; the motors' own limits bind first
     derivative_filter_s: 0.01  # not given: 10 ms first-order filter on the D-term
   slip_limit:
-    enabled: false     # the paper's controllers have none; turn on to see what a traction/ABS limit on each rear motor changes
+    enabled: true      # not given: the paper's controllers name none, but its 1.8 g tests lift the inner rear wheel, which spins up under any drive torque without one (docs/calibration.md section 8)
     slip_ratio: 0.1    # not given: a little below the slip of peak Fx of the FSAE tyre (~0.13 at its static load), so the limit acts before the force falls
     fade_width: 0.05   # not given: the torque fades to zero over 5 % more slip, a loop gain the 1 kHz sampling handles (rate ~260 1/s at 15 m/s)
