@@ -68,5 +68,5 @@ orders:  # Table 2's rankings, smallest first
   - {metric: e_r, targets: [sine01-PID, sine01-Ack, sine01-ET]}
 # graded: an infeasible point's penalty says how far it is from feasible (docs/calibration.md 2);
 # 100 exceeds any feasible cost here (12 ratio residuals of at most ~3 each: ~100 only if all are 3x off)
-optimizer: {method: differential-evolution, max_evaluations: 672, seed: 1, popsize: 8, polish: false,
+optimizer: {method: differential-evolution, max_evaluations: 3000, seed: 1, popsize: 8, polish: false,
             penalty: 100.0, graded: true}

@@ -28,8 +28,8 @@ chassis:
 suspension:
   roll_stiffness_Nm_per_rad: 51500.0   # Table 1 (total k)
   roll_damping_Nms_per_rad: 6669.0     # Table 1 (total c)
-  roll_stiffness_front_fraction: 0.508607  # fitted: examples/calibration/paper.yaml, bounds [0.3, 0.8]; fsae-ev: 0.70
-  roll_damping_front_fraction: 0.732027  # fitted: examples/calibration/paper.yaml, bounds [0.3, 0.8]; fsae-ev: 0.70
+  roll_stiffness_front_fraction: 0.519299  # fitted: examples/calibration/paper.yaml, bounds [0.3, 0.8]; fsae-ev: 0.70
+  roll_damping_front_fraction: 0.495869  # fitted: examples/calibration/paper.yaml, bounds [0.3, 0.8]; fsae-ev: 0.70
   roll_centre_height_front_m: 0.03     # not given: typical FSAE front roll centre (docs/linear-model.md section 7: 0.03-0.05 m). The paper's remark "roll centres at wheel-centre height" would leave a 6 cm roll lever and 0.2 deg/g of roll, far below the 0.5-1.5 deg/g of real FSAE cars and at odds with the paper's stress on roll
   roll_centre_height_rear_m: 0.05      # not given: typical FSAE rear roll centre, a little above the front
   roll_steer_front_rad_per_rad: 0.0    # not given: FSAE suspensions are laid out for near-zero bump/roll steer; exposed for study (docs/linear-model.md section 6, case C uses -0.05/+0.03)
@@ -70,9 +70,9 @@ brakes:                     # not in the paper (its tests hold speed); for braki
 tyre:
   file: FSAE_Defaults_PKX2_0.tir  # not given (the paper's TTC fit is not public): MFeval's FSAE_Defaults.tir with PKX2 = 0, because with -80 the slip stiffness turns negative above 1625 N, which a loaded rear wheel reaches
   scaling:  # not given: the file's [SCALING_COEFFICIENTS] as fitted (all 1). A factor here (e.g. LKY: 0.8, any MF 6.1 L-name) replaces the file's; road_friction_scale then multiplies LMUX and LMUY
-    LKY: 1.37883  # fitted: examples/calibration/paper.yaml, bounds [0.7, 1.4]; fsae-ev: not set (the tyre file, 1)
-    LFZO: 1.22392  # fitted: examples/calibration/paper.yaml, bounds [0.7, 1.3]; fsae-ev: not set (the tyre file, 1)
-  road_friction_scale: 0.617356  # fitted: examples/calibration/paper.yaml, bounds [0.5, 1]; fsae-ev: 1.0
+    LKY: 1.35103  # fitted: examples/calibration/paper.yaml, bounds [0.7, 1.4]; fsae-ev: not set (the tyre file, 1)
+    LFZO: 1.12465  # fitted: examples/calibration/paper.yaml, bounds [0.7, 1.3]; fsae-ev: not set (the tyre file, 1)
+  road_friction_scale: 0.60314  # fitted: examples/calibration/paper.yaml, bounds [0.5, 1]; fsae-ev: 1.0
   pressure_Pa: null               # the file's INFLPRES (85 kPa, its nominal)
 
 controllers:
@@ -86,8 +86,8 @@ controllers:
     ki_Nm_per_rad: 600.0   # not given: integral time 0.1 s, fast against the 5 s test
     speed_source: demanded  # which speed feeds vr in E1: the driver's demand (the wheel loops then also hold speed); 'measured' uses the rear-axle centre speed
   side_slip:
-    kp: 0.927944  # fitted: examples/calibration/paper.yaml, bounds [0, 1]; fsae-ev: 0.3
-    ki_per_s: 2.60897  # fitted: examples/calibration/paper.yaml, bounds [0.2, 4]; fsae-ev: 3.0
+    kp: 0.241385  # fitted: examples/calibration/paper.yaml, bounds [0, 1]; fsae-ev: 0.3
+    ki_per_s: 0.624704  # fitted: examples/calibration/paper.yaml, bounds [0.2, 4]; fsae-ev: 3.0
     kd_s: 0.01              # not given: the paper's PID; 10 ms of derivative action (through the 10 ms filter) trims the first side-slip overshoot after a step
     feedforward: false      # the paper's controller is feedback only; set true to add dT* (E24)
     handover_speed_mps: 5.0  # not given: below ~5 m/s Z2 -> 0 and dT* explodes (docs/linear-model.md section 6), so hand over to an open differential
