@@ -4,8 +4,9 @@
     python examples/calibration/paper_preset.py out/calib-paper
 
 It takes the fit's best.yaml (the spec's car, fsae-ev-slip-limit.yaml: fsae-ev with the
-wheel-slip limiter on, with the fitted values put in), names the car fsae-ev-paper, says where it comes from, and shortens each fitted value's mark to
-``# fitted: ...`` with its bounds and fsae-ev's value, then writes
+wheel-slip limiter on, with the fitted values put in), names the car fsae-ev-paper, says
+where it comes from, and shortens each fitted value's mark to ``# fitted: ...`` with its
+bounds and fsae-ev's value, then writes
 src/evdiff/parameters/presets/fsae-ev-paper.yaml.
 """
 
