@@ -201,6 +201,7 @@ VEHICLE = Layout("vehicle parameters", [
     Row("gravity_roll_moment", "flag", "1: m_s g h_s sin(phi) enters the roll balance"),
     Row("sprung_height_above_roll_axis_m", "m", "h_s"),
     Row("roll_coupling_inertial", "flag", "1: the rolling sprung mass's inertia couples roll to the lateral and yaw equations (E2c)"),
+    Row("sprung_cg_to_rear_axle_m", "m", "lr_s = (m lr - m_uf l) / m_s (E10b; computed once in the packing)"),
     Row("wheel_radius_m", "m", "R of E7, E19"),
     Row("spin_inertia_front_kgm2", "kg m^2", "J of a front wheel"),
     Row("spin_inertia_rear_kgm2", "kg m^2", "J of a rear wheel with its motor"),
@@ -229,14 +230,15 @@ VEHICLE = Layout("vehicle parameters", [
 ])
 (V_M, V_LF, V_LR, V_DF, V_DR, V_H, V_IX, V_IZ, V_MS, V_MUF, V_MUR, V_HUF, V_HUR,
  V_KF, V_KR, V_CF, V_CR, V_EF, V_ER, V_CDF, V_CDR, V_CGF, V_CGR, V_GRAV, V_HS, V_ROLLC,
- V_RW, V_JF, V_JR, V_ARR, V_ACK, V_TAUA, V_PRES, V_SIDE_L, V_SIDE_R) = (VEHICLE[n] for n in (
+ V_LRS, V_RW, V_JF, V_JR, V_ARR, V_ACK, V_TAUA, V_PRES, V_SIDE_L, V_SIDE_R) = (VEHICLE[n] for n in (
     "mass_kg", "lf_m", "lr_m", "track_front_m", "track_rear_m", "cg_height_m", "roll_inertia_kgm2",
     "yaw_inertia_kgm2", "sprung_mass_kg", "unsprung_mass_front_kg", "unsprung_mass_rear_kg",
     "unsprung_cg_height_front_m", "unsprung_cg_height_rear_m", "roll_stiffness_front_Nm_per_rad",
     "roll_stiffness_rear_Nm_per_rad", "roll_damping_front_Nms_per_rad", "roll_damping_rear_Nms_per_rad",
     "roll_centre_height_front_m", "roll_centre_height_rear_m", "roll_steer_front_rad_per_rad",
     "roll_steer_rear_rad_per_rad", "camber_per_roll_front_rad_per_rad", "camber_per_roll_rear_rad_per_rad",
-    "gravity_roll_moment", "sprung_height_above_roll_axis_m", "roll_coupling_inertial", "wheel_radius_m", "spin_inertia_front_kgm2",
+    "gravity_roll_moment", "sprung_height_above_roll_axis_m", "roll_coupling_inertial", "sprung_cg_to_rear_axle_m",
+    "wheel_radius_m", "spin_inertia_front_kgm2",
     "spin_inertia_rear_kgm2", "rolling_resistance_arm_m", "ackermann_steering", "load_transfer_time_constant_s",
     "tyre_pressure_Pa", "tyre_side_left", "tyre_side_right"))
 V_MPRES = _first(VEHICLE, "motor_{m}_present", "m", MOTORS)

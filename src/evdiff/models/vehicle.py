@@ -34,7 +34,7 @@ from evdiff.models.layout import (
     M_TQ, M_W1, MOT_FRONT, MOTORS, N_MOTORS, N_STATE, S_AX, S_AY, S_LOCK, S_P, S_PHI, S_PSI, S_R, S_TB, S_TM, S_VX,
     S_VY, S_W1, S_X, S_Y, STABLE, U_BRAKE, U_C1, U_C2, U_D1, U_D2, U_DELTA, U_S1, U_S2, U_TCMD, V_ACK, V_ARR,
     V_AXDRIVE, V_BMAXF, V_BMAXR, V_BTAU, V_CDF, V_CDR, V_CF, V_CGF, V_CGR, V_CR, V_DF, V_DLOCK, V_DPRE,
-    V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_ROLLC, V_HUF, V_HUR, V_IX, V_IZ, V_JF, V_JR, V_KF, V_KR, V_LF, V_LR, V_M,
+    V_DR, V_EF, V_ER, V_GRAV, V_H, V_HS, V_HUF, V_HUR, V_IX, V_IZ, V_JF, V_JR, V_KF, V_KR, V_LF, V_LR, V_LRS, V_M,
     V_MPMAX, V_MPRES, V_MREGEN, V_MS, V_MTAU, V_MTCAP, V_MUF, V_MUR, V_PRES, V_RW, V_SIDE_L, V_SIDE_R, V_TAUA,
     STATE, VEHICLE, LOG, L_MEAS,
 )
@@ -77,6 +77,9 @@ def pack_vehicle(vehicle, tyre) -> np.ndarray:
         "gravity_roll_moment": 1.0 if s.gravity_roll_moment else 0.0,
         "sprung_height_above_roll_axis_m": sprung_height_above_roll_axis(vehicle),
         "roll_coupling_inertial": 1.0 if c.roll_coupling == "inertial" else 0.0,
+        # E10b's lr_s, as the kernel computed it per evaluation (the same operations, the same bits)
+        "sprung_cg_to_rear_axle_m": (c.mass_kg * c.lr_m - c.unsprung_mass_front_kg * (c.lf_m + c.lr_m))
+        / c.sprung_mass_kg,
         "wheel_radius_m": w.radius_m,
         "spin_inertia_front_kgm2": w.spin_inertia_front_kgm2, "spin_inertia_rear_kgm2": w.spin_inertia_rear_kgm2,
         "rolling_resistance_arm_m": w.rolling_resistance_arm_m,
@@ -220,11 +223,13 @@ def apply_driver(u, vp, drv):
 
 
 @functools.cache
-def _make_outputs(road_varies: bool):
+def _make_outputs(road_varies: bool, coupled: bool = False):
     """The :func:`outputs` kernel: with ``road_varies`` each wheel reads the road's friction
     at its contact point every evaluation and hands it to the tyre; on a uniform road (the
     common case) the road's factor is in the tyre's scaling already (:func:`tyre_params`),
-    so the tyre is evaluated as it always is, at no cost."""
+    so the tyre is evaluated as it always is, at no cost. ``coupled``: the inertial roll
+    coupling (E2c) of a vehicle whose ``chassis.roll_coupling`` is ``inertial``, compiled in
+    or left out (no branch per evaluation)."""
 
     @njit
     def outputs(x, u, vp, tp, rp, aux):
@@ -249,7 +254,7 @@ def _make_outputs(road_varies: bool):
         # E10b: the sprung mass's lateral force reaches each axle through its roll centre, in
         # the share of the sprung mass the axle carries (lr_s / l to the front)
         ms = vp[V_MS]
-        lr_s = (m * lr - vp[V_MUF] * l) / ms
+        lr_s = vp[V_LRS]  # (m lr - m_uf l) / m_s, packed once
         sprung_f = ms * ay_l * lr_s / l
         sprung_r = ms * ay_l - sprung_f
         # E10c: each axle's transfer moment: its roll spring and damper, the sprung force at
@@ -342,7 +347,7 @@ def _make_outputs(road_varies: bool):
             sum_fy += fyb
             mz += xi * fyb - yi * fxb  # E3d
 
-        if vp[V_ROLLC] == 0.0:
+        if not coupled:
             # E3c: the sprung mass's inertial force m_s ay acts at h_s above the roll axis; the
             # forces at the roll centres have no moment about it (ay = sum Fy / m, this instant's).
             # With the inertial coupling the sprung mass's own acceleration does it (E2c, below)
@@ -354,7 +359,7 @@ def _make_outputs(road_varies: bool):
 
         aux[A_AX] = sum_fx / m
         aux[A_AY] = sum_fy / m
-        if vp[V_ROLLC] == 0.0:
+        if not coupled:
             aux[A_RDOT] = mz / vp[V_IZ]
             aux[A_PDOT] = mx / vp[V_IX]
         else:
@@ -525,13 +530,14 @@ def _axle(x, vp, aux, dx, a, left, right, drive, diff, brakes):
 
 
 @njit(inline="always")
-def _body(x, vp, aux, dx):
-    """The rigid body (E2), the global pose and the lagged accelerations of E10."""
+def _body(x, vp, aux, dx, coupled):
+    """The rigid body (E2), the global pose and the lagged accelerations of E10; ``coupled``
+    (a constant of the plant): with the inertial roll coupling's terms (E2c)."""
     vx, vy, r = x[S_VX], x[S_VY], x[S_R]
     ax, ay = aux[A_AX], aux[A_AY]
     dx[S_VX] = ax + r * vy
     dx[S_VY] = ay - r * vx
-    if vp[V_ROLLC] != 0.0:
+    if coupled:
         # E2c, rows 1 and 2: C is not the mass centre while the sprung mass rolls off it
         sh = vp[V_MS] * vp[V_HS]
         s0 = sh * math.sin(x[S_PHI])
@@ -551,7 +557,7 @@ def _body(x, vp, aux, dx):
     dx[S_AY] = (ay - x[S_AY]) / vp[V_TAUA]
 
 
-outputs = _make_outputs(False)  # on a uniform road
+outputs = _make_outputs(False, False)  # on a uniform road, without the roll coupling
 
 UNIFORM_ROAD = UniformRoad().packed()
 """The packed road of the tyre as scaled, everywhere: for evaluating the right-hand side on
@@ -611,28 +617,38 @@ def loss_cause(x, aux, lim, drv):
     return STABLE
 
 
-@njit
-def spin_mode_rate(x, vp, tp, aux):
-    """Largest rate (1/s) of the wheel-spin modes, Kx R^2 / (J vx) (docs/tyre.md section 10),
-    at the loads in ``aux``: the integrator sub-steps so that rate * h stays bounded."""
-    rw = vp[V_RW]
-    vx = max(abs(x[S_VX]), VX_FLOOR)
-    lam = 0.0
-    for i in range(4):
-        j_spin = vp[V_JF] if i < 2 else vp[V_JR]
-        kx = abs(mf_slip_stiffness(tp, max(aux[A_FZ + i], 1.0), vp[V_PRES]))
-        rate = kx * rw * rw / (j_spin * vx)
-        if rate > lam:
-            lam = rate
-    if vp[V_ROLLC] != 0.0:
-        # the coupled roll mode's fast, real root is below c / (Ix + m_s h_s^2 - (m_s h_s)^2 / m)
-        # (E2c; 315 1/s for fsae-ev, below the wheels'): weighted 0.6, so that it may reach 1.67 h
-        # (Heun) or 2.5 h (RK4), within their limits 2 and 2.78, damped and without a sign flip
-        sh = vp[V_MS] * vp[V_HS]
-        roll = 0.6 * (vp[V_CF] + vp[V_CR]) / (vp[V_IX] + sh * vp[V_HS] * (1.0 - vp[V_MS] / vp[V_M]))
-        if roll > lam:
-            lam = roll
-    return lam
+@functools.cache
+def _make_spin_mode_rate(coupled: bool):
+    """The :func:`spin_mode_rate` kernel, with the coupled roll mode's rate if ``coupled``
+    (a constant of the plant, as in :func:`_make_outputs`)."""
+
+    @njit
+    def spin_mode_rate(x, vp, tp, aux):
+        """Largest rate (1/s) of the wheel-spin modes, Kx R^2 / (J vx) (docs/tyre.md section 10),
+        at the loads in ``aux``: the integrator sub-steps so that rate * h stays bounded."""
+        rw = vp[V_RW]
+        vx = max(abs(x[S_VX]), VX_FLOOR)
+        lam = 0.0
+        for i in range(4):
+            j_spin = vp[V_JF] if i < 2 else vp[V_JR]
+            kx = abs(mf_slip_stiffness(tp, max(aux[A_FZ + i], 1.0), vp[V_PRES]))
+            rate = kx * rw * rw / (j_spin * vx)
+            if rate > lam:
+                lam = rate
+        if coupled:
+            # the coupled roll mode's fast, real root is below c / (Ix + m_s h_s^2 - (m_s h_s)^2 / m)
+            # (E2c; 315 1/s for fsae-ev, below the wheels'): weighted 0.6, so that it may reach 1.67 h
+            # (Heun) or 2.5 h (RK4), within their limits 2 and 2.78, damped and without a sign flip
+            sh = vp[V_MS] * vp[V_HS]
+            roll = 0.6 * (vp[V_CF] + vp[V_CR]) / (vp[V_IX] + sh * vp[V_HS] * (1.0 - vp[V_MS] / vp[V_M]))
+            if roll > lam:
+                lam = roll
+        return lam
+
+    return spin_mode_rate
+
+
+spin_mode_rate = _make_spin_mode_rate(False)  # without the roll coupling
 
 
 @njit(inline="always")
@@ -713,13 +729,14 @@ def drive_layout(vehicle, braking: bool = True) -> DriveLayout:
 
 
 @functools.cache
-def roll_model(layout: DriveLayout, road_varies: bool = False) -> Plant:
+def roll_model(layout: DriveLayout, road_varies: bool = False, coupled: bool = False) -> Plant:
     """The nonlinear roll model of a drive layout as a :class:`~evdiff.models.plant.Plant`:
     the right-hand side is written once (above), and compiled per layout (and for a uniform
-    or a varying road), so a car pays only for the motors, differentials, brakes and road it
-    has."""
+    or a varying road, and with or without the inertial roll coupling E2c, ``coupled``: the
+    vehicle's ``chassis.roll_coupling == "inertial"``), so a car pays only for the motors,
+    differentials, brakes, road and roll model it has."""
     motors, brakes = layout.motors, layout.brakes
-    outputs = _make_outputs(road_varies)
+    outputs = _make_outputs(road_varies, coupled)
     front, rear, front_diff, rear_diff = layout.front, layout.rear, layout.front_diff, layout.rear_diff
 
     @njit
@@ -735,7 +752,7 @@ def roll_model(layout: DriveLayout, road_varies: bool = False) -> Plant:
             _brakes(x, u, vp, aux, dx)
         aux[A_TRANSFER + 0] = _axle(x, vp, aux, dx, 0, 0, 1, front, front_diff, brakes)
         aux[A_TRANSFER + 1] = _axle(x, vp, aux, dx, 1, 3, 2, rear, rear_diff, brakes)
-        _body(x, vp, aux, dx)
+        _body(x, vp, aux, dx, coupled)
 
     @njit
     def end_step(x, x0, u, vp, aux, h):
@@ -766,7 +783,7 @@ def roll_model(layout: DriveLayout, road_varies: bool = False) -> Plant:
                        or (brakes and S_TB <= i < S_TB + 4) or i in lsd)
     return Plant(outputs=outputs, derivatives=derivatives, apply_driver=apply_driver,
                  apply_command=apply_command, measure=measure, loss_cause=loss_cause,
-                 stiffness=spin_mode_rate, end_step=end_step, step_events=events,
+                 stiffness=_make_spin_mode_rate(coupled), end_step=end_step, step_events=events,
                  integrated=integrated, logged=logged, fixed=fixed)
 
 
@@ -798,7 +815,8 @@ def plant_for(vehicle, road=None, braking: bool = True) -> Plant:
     """The compiled model of ``vehicle``'s drive layout on ``road`` (an
     :mod:`evdiff.roads` road; default uniform), with its friction brakes unless ``braking``
     is False (a run whose driver never brakes). Evaluate it with :func:`tyre_params`."""
-    return roll_model(drive_layout(vehicle, braking), road is not None and road.kind != "uniform")
+    return roll_model(drive_layout(vehicle, braking), road is not None and road.kind != "uniform",
+                      vehicle.chassis.roll_coupling == "inertial")
 
 
 def tyre_params(tyre, road=None) -> np.ndarray:
@@ -912,11 +930,7 @@ def straight_running_state(vehicle, speed_mps: float, tyre=None, vp: np.ndarray 
     for i, (w, fz) in enumerate(zip(("fl", "fr", "rr", "rl"), static_loads(vehicle))):
         fx = ((per_wheel if w in driven else 0.0) - arm * fz) / rw  # E19 with dw/dt = 0
         side = vp[V_SIDE_L] if i in (0, 3) else vp[V_SIDE_R]
-        kappa = 0.0
-        for _ in range(8):  # Newton on the tyre's own Fx(kappa); converges in 2-3 steps
-            f0 = mf_fx_fy(tp, fz, kappa, 0.0, 0.0, speed_mps, vp[V_PRES], side)[0]
-            f1 = mf_fx_fy(tp, fz, kappa + 1e-6, 0.0, 0.0, speed_mps, vp[V_PRES], side)[0]
-            kappa -= (f0 - fx) * 1e-6 / (f1 - f0)
+        kappa = _trim_slip(tp, fz, fx, speed_mps, vp[V_PRES], side)
         x[S_W1 + i] = speed_mps * (1.0 + kappa) / rw  # E7 solved for w
     for m, torque in drive_trim(vehicle).items():
         x[S_TM + MOTORS.index(m)] = torque
@@ -924,6 +938,20 @@ def straight_running_state(vehicle, speed_mps: float, tyre=None, vp: np.ndarray 
         diff = getattr(vehicle.powertrain.differentials, axle)
         x[S_LOCK + a] = 1.0 if diff is not None and diff.type == "limited-slip" else 0.0
     return x
+
+
+@njit
+def _trim_slip(tp, fz, fx, speed_mps, pressure, side):
+    """The slip ratio at which the tyre gives ``fx`` (N) at load ``fz``, no side slip or
+    camber: Newton on the tyre's own Fx(kappa) with a forward difference, 8 steps (it
+    converges in 2-3). Compiled, as every start of a run calls it four times (in Python its
+    64 tyre calls were ~50 us of a 5 ms run)."""
+    kappa = 0.0
+    for _ in range(8):
+        f0 = mf_fx_fy(tp, fz, kappa, 0.0, 0.0, speed_mps, pressure, side)[0]
+        f1 = mf_fx_fy(tp, fz, kappa + 1e-6, 0.0, 0.0, speed_mps, pressure, side)[0]
+        kappa -= (f0 - fx) * 1e-6 / (f1 - f0)
+    return kappa
 
 
 def drive_trim(vehicle) -> dict[str, float]:
