@@ -17,7 +17,10 @@ over all samples of a side; its noise is how far the per-round minima of one sid
 above their best, (median - best) / best, the larger of the two sides'. The median, not the
 worst round: on this shared machine another tenant's burst slows a whole round (every run
 ~40 % at once), which says nothing about the code. A run is called slower only when
-work / base - 1 exceeds that noise. One process per round, not one per side: two processes
+work / base - 1 exceeds that noise. With ``--clock cpu`` every run is timed by the child
+thread's CPU time (``time.thread_time``): a process that waits for a core on a loaded machine
+uses none, so the load inflates it far less than the wall time. One process per round, not
+one per side: two processes
 of the same code may differ by a few per cent (e.g. where the machine code lands in memory),
 and with one process per side that would read as a difference between the revisions.
 
@@ -55,6 +58,7 @@ from pathlib import Path
 
 out, sys.stdout = sys.stdout, sys.stderr  # only our JSON goes to the parent's pipe
 src, inner = Path(sys.argv[1]).resolve(), int(sys.argv[2])
+clock = time.thread_time if sys.argv[3] == "cpu" else time.perf_counter
 
 import evdiff
 where = Path(evdiff.__file__).resolve()
@@ -82,9 +86,9 @@ for _ in range(inner):
     # round robin, so a burst of load hits every run alike
     for s, c in runs:
         sim = Simulation(vehicle, c, scenarios[s])
-        t0 = time.perf_counter()
+        t0 = clock()
         sim.solve()
-        times[f"{s} / {c}"].append(time.perf_counter() - t0)
+        times[f"{s} / {c}"].append(clock() - t0)
 
 from numba.core import config
 json.dump({"evdiff_file": str(where), "warm_s": warm_s, "times": times,
@@ -122,11 +126,11 @@ def describe_worktree(repo: Path) -> dict:
 
 
 # -- one side, one round ------------------------------------------------------------------
-def run_side(label: str, side: dict, inner: int) -> dict:
+def run_side(label: str, side: dict, inner: int, clock: str = "wall") -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(side["src"]), env.get("PYTHONPATH")) if p)
     # -P: the child's cwd must not put some other evdiff first on sys.path
-    res = subprocess.run([sys.executable, "-P", "-c", CHILD, str(side["src"]), str(inner)],
+    res = subprocess.run([sys.executable, "-P", "-c", CHILD, str(side["src"]), str(inner), clock],
                          capture_output=True, text=True, env=env, cwd=side["src"].parent)
     what = f"the {label} side ({side['rev']} = {side['hash'][:10]} '{side['subject']}')"
     if res.returncode:
@@ -219,7 +223,8 @@ def report(meta: dict, rows: list[dict]) -> str:
         lines.append(f"- {label}: {s['rev']} = `{s['hash']}` \"{s['subject']}\"{note}; evdiff from `{s['evdiff_file']}`")
     lines.append(f"- command: `{meta['command']}` (in {meta['cwd']}; {meta['total_s']:.0f} s)")
     lines.append(f"- {meta['repeats']} rounds per side, alternating ({meta['order']}), each a fresh process that "
-                 f"warms up and then times every run {meta['inner']} times; `Simulation(...).solve()` timed, "
+                 f"warms up and then times every run {meta['inner']} times; `Simulation(...).solve()` timed "
+                 f"({'thread CPU time' if meta['clock'] == 'cpu' else 'wall time'}), "
                  f"the Simulation built outside the timer. 12 paper runs (fsae-ev, 4 scenarios x 3 controllers) "
                  f"and the benchmark's 15 s sine 0.1 sin(pi t/3) at 15 m/s (`bench-sine-15s`).")
     lines.append("")
@@ -238,6 +243,9 @@ def main(argv=None) -> int:
     ap.add_argument("base_rev", metavar="BASE_REV", help="any git revision: HEAD~3, a hash, a branch")
     ap.add_argument("--repeats", type=int, default=8, help="rounds (processes) per side (default 8)")
     ap.add_argument("--inner", type=int, default=5, help="timings of every run within one round (default 5)")
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                    help="wall: perf_counter (default); cpu: the child's thread CPU time (thread_time), which "
+                         "leaves out the time the process waited for a core on a loaded machine")
     ap.add_argument("--work-rev", metavar="REV", help="time this revision instead of the working tree")
     ap.add_argument("--out", type=Path, help="also write the report as Markdown to this file")
     args = ap.parse_args(argv)
@@ -259,7 +267,7 @@ def main(argv=None) -> int:
     meta = {"date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
             "load_start": " ".join(f"{x:.2f}" for x in os.getloadavg()),
             "command": shlex.join([sys.executable, *(sys.argv if argv is None else [sys.argv[0], *argv])]),
-            "cwd": os.getcwd(), "repeats": args.repeats, "inner": args.inner}
+            "cwd": os.getcwd(), "repeats": args.repeats, "inner": args.inner, "clock": args.clock}
     try:
         for label, side in sides.items():
             if "src" not in side:
@@ -272,7 +280,7 @@ def main(argv=None) -> int:
             # base, work, work, base, ...: a linear drift of the machine cancels out in pairs
             for label in (("base", "work") if i % 2 == 0 else ("work", "base")):
                 t0 = time.perf_counter()
-                res = run_side(label, sides[label], args.inner)
+                res = run_side(label, sides[label], args.inner, args.clock)
                 rounds[label].append(res)
                 sides[label]["evdiff_file"] = res["evdiff_file"]
                 cache_dirs[label] = res.get("numba_cache_dir")

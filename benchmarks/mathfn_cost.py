@@ -1,5 +1,9 @@
 """Cost of evdiff's polynomial atan/sin/cos (evdiff._mathfn) against libm's, in a plain
 compiled loop over 1e6 arguments of the range the tyre sees (|x| < 4); ns per call, best of 7.
+Two loops: "throughput", calls on independent arguments (the CPU overlaps successive calls),
+and "latency", each call's argument depending on the previous result (as in the tyre, where
+atan feeds sin feeds the force): the right-hand side is a chain of such calls, so the latency
+is what it pays.
 
     python benchmarks/mathfn_cost.py
 """
@@ -25,19 +29,31 @@ def _loop(f):
     return run
 
 
+def _chain(f):
+    @numba.njit(cache=False)
+    def run(xs):
+        acc = 0.0
+        for i in range(xs.size):
+            # the next argument waits for this result (1e-3 acc stays far below |xs|)
+            acc = f(xs[i] + 1e-3 * acc)
+        return acc
+    return run
+
+
 def main() -> None:
     xs = np.random.default_rng(0).uniform(-4.0, 4.0, 1_000_000)
     pairs = {"atan": (M.atan, numba.njit(lambda x: math.atan(x))),
              "sin": (M.sin, numba.njit(lambda x: math.sin(x))),
              "cos": (M.cos, numba.njit(lambda x: math.cos(x)))}
-    for name, (ours, libm) in pairs.items():
-        row = []
-        for f in (ours, libm):
-            run = _loop(f)
-            run(xs)
-            best = min(_t(run, xs) for _ in range(7))
-            row.append(best / xs.size * 1e9)
-        print(f"{name}: evdiff {row[0]:.2f} ns, libm {row[1]:.2f} ns, ratio {row[1] / row[0]:.2f}")
+    for mode, make in (("throughput", _loop), ("latency", _chain)):
+        for name, (ours, libm) in pairs.items():
+            row = []
+            for f in (ours, libm):
+                run = make(f)
+                run(xs)
+                best = min(_t(run, xs) for _ in range(7))
+                row.append(best / xs.size * 1e9)
+            print(f"{mode} {name}: evdiff {row[0]:.2f} ns, libm {row[1]:.2f} ns, libm / evdiff {row[1] / row[0]:.2f}")
 
 
 def _t(run, xs):
