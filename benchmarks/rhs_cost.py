@@ -59,9 +59,9 @@ def main() -> None:
     run(xs, us, sim.vp, sim.tp, rp, dx, aux, 10)
     best = np.inf
     for _ in range(args.repeats):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         run(xs, us, sim.vp, sim.tp, rp, dx, aux, args.evals)
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.thread_time() - t0)
     print(f"rhs: {1e9 * best / args.evals:.1f} ns per evaluation (best of {args.repeats} x {args.evals}, "
           f"{xs.shape[0]} states)")
 
