@@ -5,7 +5,7 @@ and "latency", each call's argument depending on the previous result (as in the 
 atan feeds sin feeds the force): the right-hand side is a chain of such calls, so the latency
 is what it pays.
 
-    python benchmarks/mathfn_cost.py
+    python benchmarks/mathfn_cost.py [MAX_ABS_X]
 """
 
 from __future__ import annotations
@@ -41,7 +41,11 @@ def _chain(f):
 
 
 def main() -> None:
-    xs = np.random.default_rng(0).uniform(-4.0, 4.0, 1_000_000)
+    import sys
+    # the range of the arguments (default |x| < 4); the paper's runs keep most of the tyre's
+    # arguments small (slip angles of a few degrees), where libm takes its shortest paths
+    top = float(sys.argv[1]) if len(sys.argv) > 1 else 4.0
+    xs = np.random.default_rng(0).uniform(-top, top, 1_000_000)
     pairs = {"atan": (M.atan, numba.njit(lambda x: math.atan(x))),
              "sin": (M.sin, numba.njit(lambda x: math.sin(x))),
              "cos": (M.cos, numba.njit(lambda x: math.cos(x)))}

@@ -6,13 +6,22 @@ no data-dependent branch, so a loop over many runs at once (a batch of a sweep, 
 lockstep) can be vectorised by LLVM, which libm's calls prevent. The same Python source is
 compiled by numba and runs as Python under ``NUMBA_DISABLE_JIT=1``, and because every
 operation is an IEEE double operation in a fixed order (no fastmath, no fused multiply-add)
-both give the same bits. The single-run closed loop does *not* use them: measured on the
-paper's 15 s sine with the side-slip PID, the polynomial sin and cos in the tyre and the
-vehicle model made a run 17.7 ms against libm's 14.5 ms (best of 30, alternating processes,
-benchmarks/mathfn_cost.py for the functions alone): in scalar code glibc's small-argument
-fast paths (no range reduction below ~0.86 rad, one polynomial) beat a branch-free
-evaluation of both polynomials, and the inlined bodies made the first compile longer
-(71 s against 63 s with only sin and cos replaced, back to back on the shared machine).
+both give the same bits. The single-run closed loop does *not* use them, and why (measured
+2026-12-15 on the paper's 15 s sine with the side-slip PID, thread CPU time, best of 60 in
+three alternating processes): with every atan, sin and cos of the tyre and the vehicle model
+replaced by these, a run took 21.0-21.5 ms against libm's 15.3-15.7 ms. In a run each call
+waits for the one before it (atan feeds sin feeds the force), so what counts is a call's
+latency, not the throughput benchmarks/mathfn_cost.py's first loop measures (there these
+sin and cos are 1.4-1.7x faster than libm's). Over the small arguments of the paper's runs
+(|x| < 0.3) its latency loop gives libm's atan 1.4x and its sin and cos 1.9x faster than
+these: glibc takes a short path there (no range reduction below ~0.86 rad, one polynomial
+with fused multiply-adds), while these evaluate everything at any argument (sin and cos
+both compute both polynomials, the quadrant picks), without fused multiply-adds (fastmath
+stays off, so that Python and compiled code give the same bits). Compiling them inline
+(numba ``inline="always"``) made the closed loop's first compile run past 16 min (4 min of
+CPU at load ~12) before it was stopped. And no faster transcendental could reach 7 ms: with
+cheap stand-ins (x / (1 + 0.28 x^2), a two-term sin and cos: wrong physics, a floor only) the
+run took 9.7-10.1 ms.
 
 How (the classical Cody-Waite / Cephes construction, written here from its description):
 
