@@ -95,6 +95,30 @@ def test_the_league_table_keeps_every_row_and_the_errors(tmp_path):
     assert {d["controller"] for d in data} == {"equal-torque", "ackermann"}
 
 
+def _who(vehicle, controller, opts):
+    return ManeuverResult("test-who", vehicle.name, getattr(controller, "name", str(controller)), True,
+                          {"x": 1.0}, opts.model_dump(), [], [])
+
+
+def test_each_league_result_carries_its_columns_name_with_the_sensing():
+    """results.json names each result after its column: a controller seen through sensors
+    is 'name @ sensing' (they were all 'name', so a reader could not tell the two apart),
+    a baseline keeps its own name (not equal torque's, which drives it)."""
+    registry.register(types.SimpleNamespace(NAME="test-who", DESCRIPTION="", KEY="x", Options=_Options, run=_who,
+                                            figure=_figure))
+    try:
+        from evdiff.parameters.vehicle import load_vehicle
+
+        data = load_vehicle("fsae-ev").model_dump(mode="json")
+        names = [league.run_task("test-who", data, "fsae-ev", c, z).controller
+                 for c, z in (("side-slip-pid", "truth"), ("side-slip-pid", "automotive+ekf"),
+                              ("open-differential", "truth"), ("open-differential", "automotive"))]
+    finally:
+        registry._REGISTRY.pop("test-who", None)
+    assert names == ["side-slip-pid", "side-slip-pid @ automotive+ekf", "open-differential",
+                     "open-differential @ automotive"]
+
+
 def test_the_league_refuses_an_output_that_is_a_file(tmp_path):
     f = tmp_path / "file"
     f.write_text("x")

@@ -44,8 +44,10 @@ def run_task(name: str, vehicle_data: dict, origin: str, controller: str, sensin
     if spec is not None:
         ctrl = with_sensing(ctrl, *spec)
     res = maneuver(name).run(car, ctrl, options(name))
-    if built != controller:  # a baseline: the result carries its name, not equal torque's
-        res = dataclasses.replace(res, controller=controller if spec is None else f"{controller} @ {sensing}")
+    # the result carries the column's name: a baseline's (not equal torque's), and the sensing it ran with
+    label = controller if spec is None else f"{controller} @ {sensing}"
+    if res.controller != label:
+        res = dataclasses.replace(res, controller=label)
     return res
 
 
