@@ -91,3 +91,25 @@ def test_a_stability_target_is_a_penalty(tmp_path):
     assert no["targets"][0]["stable"] == run_stable
     assert {yes["cost"], no["cost"]} == {0.0, 500.0}
     assert (yes["cost"] == 0.0) == run_stable
+
+
+def test_the_best_is_the_optimisers_not_a_probes(tmp_path, fit):
+    """The identifiability probes sit around the optimum and one can cost less than it (a
+    run showed 162.1 on the progress bar for a 163.9 result): the store's best, which the
+    bar shows and the result takes, and trace.csv's best_cost skip them."""
+    from evdiff.calibration.store import EvaluationStore
+
+    store = EvaluationStore(tmp_path, "spec")
+    assert store.best() is None
+    store.add([1.0], {"cost": 170.0})
+    store.add([1.1], {"cost": 163.9})
+    store.add([1.2], {"cost": 162.1, "probe": True})
+    assert store.best()["cost"] == 163.9
+    assert [r["cost"] for r in store.fit_records()] == [170.0, 163.9]
+    store.close()
+    assert EvaluationStore(tmp_path, "spec").best()["cost"] == 163.9  # also when replayed from the file
+    _, out, res = fit
+    import pandas as pd
+
+    trace = pd.read_csv(out / "trace.csv")
+    assert trace["best_cost"].iloc[-1] == res.cost

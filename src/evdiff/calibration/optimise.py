@@ -144,8 +144,10 @@ def calibrate(cal, out_dir, executor="serial", workers=None, scheduler=None, max
                 task = bar.add_task("fit", total=budget + 2 * n, best="-")
 
                 def advance(k):
-                    best = min((r["cost"] for r in store.records.values()), default=None)
-                    bar.update(task, advance=k, best="-" if best is None else f"{best:.4g}")
+                    # the optimiser's best: the probes around the optimum (counted by the bar)
+                    # can cost less than it, and the result is never one of them
+                    best = store.best()
+                    bar.update(task, advance=k, best="-" if best is None else f"{best['cost']:.4g}")
 
                 ev.progress = advance
             message = "budget spent"
@@ -158,8 +160,7 @@ def calibrate(cal, out_dir, executor="serial", workers=None, scheduler=None, max
                 pass
             # the best of this spec's evaluations (DE's own or the polish's; not the probes of
             # an earlier run's identifiability check, else a re-run would probe around another point)
-            recs = [store.records[k] for k in store.order if not store.records[k].get("probe")]
-            best = min(recs, key=lambda r: r["cost"])
+            best = store.best()
             x_best = np.array(best["x"])
             pairs = probe_points(x_best, cal.bounds, cal.spec.identifiability.step)
             probe = ev.records([x for pair in pairs for x in pair], budgeted=False)

@@ -161,7 +161,8 @@ def write_outputs(cal, result, records: list[dict]) -> list[Path]:
     rows = []
     best = math.inf
     for i, r in enumerate(records):
-        best = min(best, r["cost"])
+        if not r.get("probe"):  # an identifiability probe is not the optimiser's, never its best
+            best = min(best, r["cost"])
         row = {"evaluation": i, **dict(zip(cal.names, r["x"])), "cost": r["cost"], "best_cost": best}
         row.update({f"cost_target_{j}": c for j, c in enumerate(r["target_costs"])})
         row.update({f"cost_order_{j}": c for j, c in enumerate(r.get("order_costs", []))})

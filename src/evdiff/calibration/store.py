@@ -47,6 +47,16 @@ class EvaluationStore:
         self.order.append(key)
         return rec
 
+    def fit_records(self) -> list[dict]:
+        """The fit's evaluations, in the order they were made: every stored one but the
+        identifiability probes (marked ``probe``), which sit around the optimum and can
+        cost less than it without being a point the optimiser chose."""
+        return [self.records[k] for k in self.order if not self.records[k].get("probe")]
+
+    def best(self) -> dict | None:
+        """The fit's evaluation of least cost (None before the first)."""
+        return min(self.fit_records(), key=lambda r: r["cost"], default=None)
+
     def close(self):
         if self._fh is not None:
             self._fh.close()
