@@ -331,7 +331,7 @@ class MPC(TorqueVectoring):
             if qp is None or abs(vx - qp.speed_mps) > s["relinearise_speed_mps"]:
                 qp = self._qp = self.qp_for(vx)
             lo, hi = _difference_bounds(vp, meas, t_base, share)
-            fade = min(max((vx - s["handover_speed_mps"]) / s["handover_width_mps"], 0.0), 1.0)
+            fade = yaw_moment.handover(vx, s["handover_speed_mps"], s["handover_width_mps"])
             dt_max = s["max_torque_difference_Nm"]
             lo, hi = fade * max(lo, -dt_max), fade * min(hi, dt_max)
             x0 = self._meas4
