@@ -18,7 +18,8 @@ finite float, for models built from Python too.
 
 Error messages quote at most :data:`evdiff.errors.QUOTE_CHARS` characters of what they refuse
 (:func:`quote`), and never a whole section or a line of a file.
-``line_of`` finds the line of a field; ``problem`` says in words what pydantic found wrong.
+``line_of`` finds the line of a field; ``problem`` says in words what pydantic found wrong;
+``validation_message`` is the one message of a pydantic error for every input file.
 """
 
 from __future__ import annotations
@@ -227,3 +228,24 @@ def problem(error: dict, show_input: bool = True) -> str:
     if show_input and "input" in error and not isinstance(error["input"], (dict, list, tuple)):
         what += f" (got {quote(error['input'])})"
     return what
+
+
+def where(origin: str, root, loc) -> str:
+    """``ORIGIN, line N`` of the field at ``loc`` (just ``ORIGIN`` when no line is known)."""
+    line = line_of(root, loc)
+    return f"{origin}, line {line}" if line else origin
+
+
+def validation_message(err, origin: str, root=None, *, not_fields=(), show_input: bool = True) -> str:
+    """One message of an input file's pydantic ``ValidationError`` ``err`` (vehicle, scenario,
+    sweep and calibration specs alike): each error as ``ORIGIN, line N: field 'a.b':
+    problem`` (the line when the file's YAML ``root`` node is given), the same one once.
+    ``not_fields``: the names pydantic puts in an error's location for the union member or
+    wrapped type it tried, which are no part of the field's path in the file;
+    ``show_input``: see :func:`problem`."""
+    msgs = []
+    for e in err.errors():
+        loc = tuple(x for x in e["loc"] if x not in not_fields)  # a list index stays an int: line_of needs it
+        field = ".".join(str(x) for x in loc) or "(top level)"
+        msgs.append(f"{where(origin, root, loc)}: field '{field}': {problem(e, show_input=show_input)}")
+    return "; ".join(dict.fromkeys(msgs))

@@ -30,9 +30,9 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from evdiff._yamlfile import read_yaml
+from evdiff._yamlfile import read_yaml, where
 from evdiff.errors import EvdiffInputError, SweepSpecError
-from evdiff.sweeps.spec import SimulationOptions, _stable_hash, validation_message, where
+from evdiff.sweeps.spec import SimulationOptions, _stable_hash, validation_message
 
 
 class CalibrationSpecError(EvdiffInputError):

@@ -22,7 +22,7 @@ import yaml
 from pydantic import BaseModel, Field, ValidationError, ValidationInfo, create_model, field_validator, model_validator
 
 from evdiff._plausible import IMPLAUSIBLE_HINT, CheckedModel, allowed as _allowed, plausible
-from evdiff._yamlfile import line_of, non_finite, problem, quote, read_yaml
+from evdiff._yamlfile import line_of, non_finite, quote, read_yaml, validation_message
 from evdiff.controllers import registry
 from evdiff.errors import EvdiffInputError, VehicleFileError
 from evdiff.parameters.tyres import ScalingFactors
@@ -434,17 +434,6 @@ def _set_dotted(data: dict, dotted: str, value) -> None:
     node[last] = value
 
 
-def _format_errors(err: ValidationError, origin: str, root: yaml.Node | None) -> str:
-    lines = []
-    for e in err.errors():
-        loc = tuple(str(x) for x in e["loc"])
-        field = ".".join(loc) if loc else "(top level)"
-        line = line_of(root, loc)
-        where = f"{origin}, line {line}" if line else origin
-        lines.append(f"{where}: field '{field}': {problem(e)}")
-    return "; ".join(lines)
-
-
 def _vehicle_from_data(data: dict, name: str) -> Vehicle:
     """A pickled :class:`Vehicle` unpickled (see ``Vehicle.__reduce__``)."""
     return validate_vehicle(data, origin=f"vehicle {name}")
@@ -467,7 +456,7 @@ def validate_vehicle(data: dict, origin: str = "<vehicle>", root: yaml.Node | No
     try:
         return Vehicle.model_validate(data, context={"allow_implausible": allow})
     except ValidationError as err:
-        raise VehicleFileError(_format_errors(err, origin, root)) from None
+        raise VehicleFileError(validation_message(err, origin, root)) from None
 
 
 def preset_names() -> list[str]:

@@ -25,7 +25,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from evdiff._yamlfile import Finite, line_of, non_finite, problem, read_yaml
+from evdiff._yamlfile import Finite, non_finite, read_yaml, validation_message, where
 from evdiff.errors import ScenarioError
 from evdiff.drivers import driver as driver_module
 from evdiff.roads import Road, UniformRoad
@@ -300,22 +300,14 @@ def scenario_from_dict(data, origin: str = "<scenario>", root=None) -> Scenario:
     if not isinstance(data, dict):
         raise ScenarioError(f"{origin}: a scenario must be a mapping")
 
-    def where(loc) -> str:
-        line = line_of(root, loc)
-        return f"{origin}, line {line}" if line else origin
-
     bad = non_finite(data)
     if bad is not None:
-        raise ScenarioError(f"{where(bad)}: field '{'.'.join(map(str, bad))}': must be a finite number "
+        raise ScenarioError(f"{where(origin, root, bad)}: field '{'.'.join(map(str, bad))}': must be a finite number "
                             "(not NaN or infinite)")
     try:
         return Scenario.model_validate(data)
     except ValidationError as err:
-        msgs = []
-        for e in err.errors():
-            field = ".".join(str(x) for x in e["loc"]) or "(top level)"
-            msgs.append(f"{where(tuple(str(x) for x in e['loc']))}: field '{field}': {problem(e, show_input=False)}")
-        raise ScenarioError("; ".join(msgs)) from None
+        raise ScenarioError(validation_message(err, origin, root, show_input=False)) from None
 
 
 def paper_scenarios(speed_mps: float = 15.0) -> list[Scenario]:

@@ -64,7 +64,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from evdiff._yamlfile import line_of, problem, read_yaml
+from evdiff._yamlfile import problem, read_yaml, validation_message as _validation_message, where
 from evdiff.errors import EvdiffInputError, SweepSpecError
 
 PREFIXES = ("vehicle.", "controller.", "scenario.")
@@ -216,26 +216,15 @@ class SweepSpec(_Model):
 
 
 # -- loading ------------------------------------------------------------------------------
-def where(origin: str, root, loc) -> str:
-    """``ORIGIN, line N`` of the field at ``loc`` (just ``ORIGIN`` when no line is known)."""
-    line = line_of(root, loc)
-    return f"{origin}, line {line}" if line else origin
-
-
 # the union members and wrapped types pydantic names in an error's location (the member it
-# tried), which are no part of the field's path in the file
-_NOT_FIELDS = ("str", "dict[str,any]", "bool", "float", "MetricTarget")
+# tried), which are no part of the field's path in a spec file
+NOT_FIELDS = ("str", "dict[str,any]", "bool", "float", "MetricTarget")
 
 
 def validation_message(err: ValidationError, origin: str, root=None) -> str:
-    """One message of a spec file's pydantic ``err``: each error as ``ORIGIN, line N:
-    field 'a.b': problem``, the same one once (sweep and calibration specs alike)."""
-    msgs = []
-    for e in err.errors():
-        loc = tuple(x for x in e["loc"] if x not in _NOT_FIELDS)
-        field = ".".join(str(x) for x in loc) or "(top level)"
-        msgs.append(f"{where(origin, root, loc)}: field '{field}': {problem(e)}")
-    return "; ".join(dict.fromkeys(msgs))
+    """One message of a spec file's pydantic ``err`` (sweep and calibration specs alike):
+    :func:`evdiff._yamlfile.validation_message` without the union members' names."""
+    return _validation_message(err, origin, root, not_fields=NOT_FIELDS)
 
 
 def load_spec(path: str | Path, allow_import: bool = False, max_runs: int = MAX_RUNS) -> "ResolvedSpec":
