@@ -30,3 +30,33 @@ def test_other_points_leave_the_tyre_scaling_alone(fsae):
             assert dict(fsae.replace(**p.changes(fsae)).tyre.scaling) == {}
     own = [p for p in S.grid(fsae) if S.is_own_point(p, fsae)]
     assert len(own) == 1 and fsae.replace(**own[0].changes(fsae)) == fsae
+
+
+@pytest.mark.parametrize("limit", [False, True])
+def test_the_limiter_keeps_the_cars_own_setting_but_at_one_point(fsae, limit):
+    """A car with its own wheel-slip limiter on (fsae-ev-paper) must not be read with it
+    off: every point keeps the car's setting, and exactly one turns it the other way, at
+    dry-asphalt grip, beside a point that differs from it only in the limiter; the report
+    names that column."""
+    from evdiff.experiments import report as R
+
+    car = fsae.replace(**{"controllers.slip_limit.enabled": limit})
+    points = S.grid(car)
+    toggles = [p for p in points if p.toggles_limit]
+    assert len(toggles) == 1 and toggles[0].slip_limit is (not limit)
+    assert toggles[0].road_friction_scale == S.SLIP_LIMIT_SCALE
+    for p in points:
+        assert car.replace(**p.changes(car)).controllers.slip_limit.enabled is (p.slip_limit)
+        assert p.slip_limit is (limit if not p.toggles_limit else not limit)
+    partner = S.limiter_partner(points)
+    assert partner is not None and partner.changes(car) == {
+        **toggles[0].changes(car), "controllers.slip_limit.enabled": limit}
+    assert len({p.label for p in points}) == len(points)
+    note = R.limiter_note(points, "car")
+    assert f"`{toggles[0].label}`" in note and f"`{partner.label}`" in note
+    assert f"is {'on' if limit else 'off'} in every column" in note
+    # a car whose own split is not on the grid: no partner, and the note says so
+    odd = car.replace(**{"suspension.roll_stiffness_front_fraction": 0.52,
+                         "suspension.roll_damping_front_fraction": 0.52})
+    assert S.limiter_partner(S.grid(odd)) is None
+    assert "no other column" in R.limiter_note(S.grid(odd), "odd")

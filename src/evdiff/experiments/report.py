@@ -334,6 +334,20 @@ def window_section(win, label: str) -> list[str]:
     return lines
 
 
+def limiter_note(points, label: str) -> str:
+    """Which way the wheel-slip limiter is in ``points``' columns of car ``label`` and which
+    column to read the toggled one against."""
+    toggle = next(p for p in points if p.toggles_limit)
+    own = "off" if toggle.slip_limit else "on"
+    partner = S.limiter_partner(points)
+    against = (f"read it against `{partner.label}`, the same grip and split with the limiter {own}"
+               if partner is not None else
+               f"no other column has its grip and split ({toggle.front_fraction:.2f} is not one of the grid's "
+               "front shares), so it shows the limiter together with that change")
+    return (f"Its wheel-slip limiter is {own} in every column but `{toggle.label}`, which turns it "
+            f"{'on' if toggle.slip_limit else 'off'}: {against}.")
+
+
 def sensitivity_matrix(sens, results) -> list[str]:
     """Claims (rows) x grid points (columns), ✓ where the claim holds."""
     pts = sens.points
@@ -568,7 +582,7 @@ def _balance_by_share(sens, vehicle) -> list[tuple[float, float, bool]]:
     mu = vehicle.tyre.road_friction_scale
     out = []
     for p in sens.points:
-        if p.lky == 1.0 and not p.slip_limit and p.road_friction_scale == mu:
+        if p.lky == 1.0 and not p.toggles_limit and p.road_friction_scale == mu:
             row = sens.runs[p.label][("step-0.1", "equal-torque")].row
             out.append((p.front_fraction, _ratio(row), bool(row["stable"])))
     return sorted(out)
@@ -803,8 +817,10 @@ def write_report(path, *, cars, paper_claims, wall_time_s) -> Path:
             "Columns: road_friction_scale / roll_stiffness_front_fraction (the damping split set equal); "
             f"the column marked LKY scales the tyre's cornering stiffness by LKY = {S.LKY_VARIATION:g} at the "
             f"vehicle's own grip and split; the last one, beyond the paper, is dry-asphalt grip "
-            f"({S.SLIP_LIMIT_SCALE:g}) with evdiff's optional wheel-slip limiter on (controllers.slip_limit); every "
-            "other column has it off, as the paper's controllers do, whatever the car's own setting. Grid: "
+            f"({S.SLIP_LIMIT_SCALE:g}) at the vehicle's own split with evdiff's optional wheel-slip limiter "
+            "(controllers.slip_limit) turned the other way from the car's own setting (marked 'slip limit on' or "
+            "'off'); every other column keeps the car's own setting, so that column beside the one of the same grip "
+            "and split shows what the limiter does. Grid: "
             f"friction {', '.join(f'{x:g}' for x in S.FRICTION_SCALES)} of the rig fit (1.0 = as fitted; "
             f"{S.ASPHALT_SCALE[0]:g}-{S.ASPHALT_SCALE[1]:g} is nearer a slick on dry asphalt) x front share "
             f"{', '.join(f'{x:g}' for x in S.FRONT_FRACTIONS)}. {CHECK} = claim reproduced at that point "
@@ -816,7 +832,8 @@ def write_report(path, *, cars, paper_claims, wall_time_s) -> Path:
             if r.sensitivity is None:
                 lines += ["Not run.", ""]
                 continue
-            lines += [f"Rig grip of `{r.label}`: mu_y {_rig_mu(r.vehicle):.2f} at the static rear load.", ""]
+            lines += [f"Rig grip of `{r.label}`: mu_y {_rig_mu(r.vehicle):.2f} at the static rear load. "
+                      + limiter_note(r.sensitivity.points, r.label), ""]
             lines += sensitivity_matrix(r.sensitivity, r.claims)
             lines.append("")
     lines += ["## 6. Why: the physics behind the verdicts", ""]

@@ -6,9 +6,13 @@ against the test-rig fit) with the front share of the roll stiffness
 tyre-stiffness point: the cornering stiffness scaled by :data:`LKY_VARIATION` (the MF 6.1
 scaling factor ``tyre.scaling.LKY``, relative to the vehicle's own) at the vehicle's own
 grip and split, and one point
-beyond the paper: dry-asphalt grip (:data:`SLIP_LIMIT_SCALE`) with evdiff's optional
-wheel-slip limiter on (``controllers.slip_limit``). At every point
-the 12 runs are repeated and every claim of :mod:`evdiff.experiments.claims` evaluated.
+beyond the paper: dry-asphalt grip (:data:`SLIP_LIMIT_SCALE`) at the vehicle's own split
+with evdiff's optional wheel-slip limiter (``controllers.slip_limit``) the other way round
+from the vehicle's own setting. Every other point keeps the vehicle's own setting (off in
+the paper's car, on in fsae-ev-paper), so that one column shows what the limiter does: set
+it beside the grid point of the same grip and split (:func:`limiter_partner`). At every
+point the 12 runs are repeated and every claim of :mod:`evdiff.experiments.claims`
+evaluated.
 """
 
 from __future__ import annotations
@@ -29,7 +33,8 @@ comment)."""
 FRONT_FRACTIONS = (0.45, 0.55, 0.70)
 """Front share of the roll stiffness (and damping): rear-biased, near-even, the preset's."""
 SLIP_LIMIT_SCALE = 0.6
-"""Grip of the point that turns the optional wheel-slip limiter on: dry asphalt."""
+"""Grip of the point that toggles the optional wheel-slip limiter: dry asphalt, where the
+tests ask the rear tyres for most of their grip and the limiter has something to do."""
 LKY_VARIATION = 0.7
 """Cornering-stiffness scale of the extra tyre point (a softer, warmer or worn tyre than the
 rig fit)."""
@@ -38,19 +43,23 @@ rig fit)."""
 @dataclass(frozen=True)
 class GridPoint:
     """One point of the study: the changes to the vehicle; ``lky`` scales the vehicle's
-    own cornering stiffness factor."""
+    own cornering stiffness factor; ``slip_limit`` is whether the wheel-slip limiter is on
+    there (the vehicle's own setting but at the one point that ``toggles_limit``)."""
 
     road_friction_scale: float
     front_fraction: float
     lky: float = 1.0
     slip_limit: bool = False
+    toggles_limit: bool = False
 
     @property
     def label(self) -> str:
         text = f"{self.road_friction_scale:.1f}/{self.front_fraction:.2f}"
         if self.lky != 1.0:
             text += f" LKY{self.lky:g}"
-        return text + (" slip limit" if self.slip_limit else "")
+        if self.toggles_limit:
+            text += " slip limit " + ("on" if self.slip_limit else "off")
+        return text
 
     def changes(self, vehicle) -> dict:
         """The dotted changes that make ``vehicle`` this point."""
@@ -65,16 +74,30 @@ class GridPoint:
 
 def grid(vehicle=None) -> list[GridPoint]:
     """The points of the study. The LKY point sits at ``vehicle``'s own grip and stiffness
-    split (the preset's 1.0 / 0.70 when no vehicle is given)."""
-    points = [GridPoint(mu, ff) for mu in FRICTION_SCALES for ff in FRONT_FRACTIONS]
+    split (the preset's 1.0 / 0.70 when no vehicle is given); every point keeps its
+    wheel-slip limiter setting (off when no vehicle is given, as in the paper) but the
+    last, which turns it the other way."""
+    grip_split = [(mu, ff) for mu in FRICTION_SCALES for ff in FRONT_FRACTIONS]
     if vehicle is not None:
         mu0 = vehicle.tyre.road_friction_scale
         ff0 = vehicle.suspension.roll_stiffness_front_fraction
+        limit = bool(vehicle.controllers.slip_limit.enabled)
     else:
-        mu0, ff0 = FRICTION_SCALES[-1], FRONT_FRACTIONS[-1]
-    points.append(GridPoint(mu0, ff0, LKY_VARIATION))
-    points.append(GridPoint(SLIP_LIMIT_SCALE, ff0, slip_limit=True))
+        mu0, ff0, limit = FRICTION_SCALES[-1], FRONT_FRACTIONS[-1], False
+    points = [GridPoint(mu, ff, slip_limit=limit) for mu, ff in grip_split]
+    points.append(GridPoint(mu0, ff0, LKY_VARIATION, slip_limit=limit))
+    points.append(GridPoint(SLIP_LIMIT_SCALE, ff0, slip_limit=not limit, toggles_limit=True))
     return points
+
+
+def limiter_partner(points: list[GridPoint]) -> GridPoint | None:
+    """The point that differs from the limiter-toggling one only in the limiter (same grip,
+    split and tyre), None when the grid has none (a vehicle whose own split is not one of
+    :data:`FRONT_FRACTIONS`)."""
+    toggle = next(p for p in points if p.toggles_limit)
+    return next((p for p in points if not p.toggles_limit and p.lky == toggle.lky
+                 and p.road_friction_scale == toggle.road_friction_scale
+                 and p.front_fraction == toggle.front_fraction), None)
 
 
 def point_count() -> int:
