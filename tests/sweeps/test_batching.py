@@ -10,11 +10,11 @@ from evdiff.sweeps import Sweep
 
 
 def test_batched_and_one_by_one_sweeps_store_the_same_rows(tiny_spec, tmp_path):
-    """One chunk mixing two controllers (two batches), a run that fails to build (negative
-    mass: its error row) and runs that lose stability early (high gain at low speed): every
+    """One chunk mixing two controllers (two batches), a run that fails to build (a 6.7 m
+    wheelbase: its error row) and runs that lose stability early (high gain at low speed): every
     column but the wall time must be equal, value for value, with batching on and off; and
     a resumed sweep skips the runs of both."""
-    spec = tiny_spec(grid={"vehicle.chassis.mass_kg": [318.0, -5.0], "controller.side_slip.kp": [0.3, 3.0],
+    spec = tiny_spec(grid={"vehicle.chassis.lf_m": [0.785, 5.9], "controller.side_slip.kp": [0.3, 3.0],
                            "scenario.speed_mps": [11.0]},
                      fixed={"scenario.amplitude_rad": 0.1}, chunk_size=8)
     frames = {}

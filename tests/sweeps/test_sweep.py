@@ -72,19 +72,21 @@ def test_a_sweep_over_the_controller_rate_matches_the_runs_made_one_by_one(tiny_
 
 
 def test_failing_runs_are_recorded_and_the_rest_complete(tiny_spec, tmp_path, executor):
+    # lf 5.9 m is a value its field takes, but with lr the wheelbase (6.665 m) is beyond any car's:
+    # an error only the whole vehicle shows, so it is left to the run (single values are checked at load)
     spec = tiny_spec(controllers=["equal-torque"],
-                     grid={"vehicle.chassis.mass_kg": [318.0, -5.0], "scenario.amplitude_rad": [0.05, 0.7]},
+                     grid={"vehicle.chassis.lf_m": [0.785, 5.9], "scenario.amplitude_rad": [0.05, 0.7]},
                      chunk_size=4)
     sw = Sweep(spec)
     df = sw.run(tmp_path / "out", executor=executor)
     assert len(df) == 4 and sw.summary.failed == 3 and sw.summary.chunks == 1
     ok = df[df["error"].isna()]
     assert len(ok) == 1 and ok["stable"].all() and math.isfinite(ok["e_beta"].iloc[0])
-    bad = df[df["error"].notna()].set_index(["vehicle.chassis.mass_kg", "scenario.amplitude_rad"])
-    assert bad.loc[(-5.0, 0.05), "error"].startswith("VehicleFileError")
-    assert "chassis.mass_kg" in bad.loc[(-5.0, 0.05), "error"]
-    assert bad.loc[(318.0, 0.7), "error"].startswith("ScenarioError")
-    assert "0.6 rad" in bad.loc[(318.0, 0.7), "error"]
+    bad = df[df["error"].notna()].set_index(["vehicle.chassis.lf_m", "scenario.amplitude_rad"])
+    assert bad.loc[(5.9, 0.05), "error"].startswith("VehicleFileError")
+    assert "wheelbase" in bad.loc[(5.9, 0.05), "error"]
+    assert bad.loc[(0.785, 0.7), "error"].startswith("ScenarioError")
+    assert "0.6 rad" in bad.loc[(0.785, 0.7), "error"]
     assert (~bad["stable"]).all() and (bad["cause"] == "error").all() and bad["e_beta"].isna().all()
     # recorded runs are done: a re-run skips them
     sw.run(tmp_path / "out", executor="serial")
