@@ -130,18 +130,49 @@ def contact_slip_velocity(signals, vehicle) -> dict[str, tuple[np.ndarray, np.nd
     steer included) and the rolling radius R of E7 (the patch of a wheel rolling at
     R w_i = vx_i does not slide). The tyre's power on it, Fx v_long + Fy v_lat, is what the
     slip dissipates (<= 0 when the forces oppose the slip)."""
-    vp = vehicle_params(vehicle)
-    vx, vy, r = (np.ascontiguousarray(signals[n], dtype=float) for n in ("vx_mps", "vy_mps", "yaw_rate_radps"))
+    sig = _reader(signals)
+    return _slip_velocity(vehicle_params(vehicle), sig, _steer_trig(sig))
+
+
+def _reader(signals):
+    """``sig(name)``: a signal as a contiguous float array, read from ``signals`` once (a
+    column of a row-ordered log is strided: copied once, it is read fast by every use)."""
+    s = {}
+
+    def sig(name):
+        if name not in s:
+            s[name] = np.ascontiguousarray(signals[name], dtype=float)
+        return s[name]
+
+    return sig
+
+
+def _steer_trig(sig) -> dict[str, tuple[np.ndarray, np.ndarray] | None]:
+    """``{wheel: (cos(delta), sin(delta))}`` of each wheel's logged steer, computed once for
+    the slip velocity and the body-axis forces alike (the trigonometry is the costliest
+    part of the ledger); None for a wheel that never steered (delta = 0 at every row: the
+    wheel's axes are the body's, cos 1 and sin 0 exactly, as a rear wheel without roll steer)."""
+    out = {}
+    for wh in WHEELS:
+        delta = sig(f"steer_{wh}_rad")
+        out[wh] = (np.cos(delta), np.sin(delta)) if delta.any() else None
+    return out
+
+
+def _slip_velocity(vp, sig, trig):
+    """:func:`contact_slip_velocity` of signals read by ``sig`` (:func:`_reader`)."""
+    vx, vy, r = sig("vx_mps"), sig("vy_mps"), sig("yaw_rate_radps")
     lf, lr, df, dr = vp["lf_m"], vp["lr_m"], vp["track_front_m"], vp["track_rear_m"]
     pos = {"fl": (lf, 0.5 * df), "fr": (lf, -0.5 * df), "rr": (-lr, -0.5 * dr), "rl": (-lr, 0.5 * dr)}
     out = {}
     for wh in WHEELS:
         xi, yi = pos[wh]
-        delta = np.ascontiguousarray(signals[f"steer_{wh}_rad"], dtype=float)
-        cd, sd = np.cos(delta), np.sin(delta)
         ux, uy = vx - yi * r, vy + xi * r  # wheel-centre velocity, body frame (E8)
-        vxi, vyi = ux * cd + uy * sd, -ux * sd + uy * cd  # ... in the wheel frame
-        out[wh] = (vxi - vp["wheel_radius_m"] * np.asarray(signals[f"wheel_speed_{wh}_radps"], dtype=float), vyi)
+        vxi, vyi = ux, uy  # ... in the wheel frame
+        if trig[wh] is not None:
+            cd, sd = trig[wh]
+            vxi, vyi = ux * cd + uy * sd, -ux * sd + uy * cd
+        out[wh] = (vxi - vp["wheel_radius_m"] * sig(f"wheel_speed_{wh}_radps"), vyi)
     return out
 
 
@@ -155,6 +186,26 @@ def _cumulative(dw):
     return np.concatenate(([0.0], np.cumsum(dw)))
 
 
+def _integrator(t, cumulative: bool):
+    """``work(plus, minus=None)``: the quadrature of a power over the run (minus None: the
+    power has no jumps, plus is both). With ``cumulative`` the work of each interval
+    (:func:`_interval`); else only its total, the same sum as the intervals' taken as dot
+    products with the steps (no array per interval: what the metrics ask of every run)."""
+    dt = np.diff(t)
+    if cumulative:
+        return lambda plus, minus=None: _interval(plus, plus if minus is None else minus, dt)
+    # sum_k 0.5 (plus_k + minus_k+1) dt_k = 0.5 (plus[:-1] . dt + minus[1:] . dt); without a
+    # jump sum_k plus_k w_k with the trapezoid's weights w_k = 0.5 (dt_k-1 + dt_k)
+    weights = 0.5 * (np.concatenate((dt, [0.0])) + np.concatenate(([0.0], dt)))
+
+    def work(plus, minus=None):
+        if minus is None:
+            return float(plus @ weights)
+        return 0.5 * (float(plus[:-1] @ dt) + float(minus[1:] @ dt))
+
+    return work
+
+
 def _coupling_kinetic(vp, vx, vy, r, phi, p, sh):
     """The kinetic energy of the inertial coupling (docs/model.md E2c, T_c): the sprung mass
     rolled off C, S r vx - S' p (vy + x_s r) with S = m_s h_s sin(phi), S' = m_s h_s cos(phi)
@@ -163,6 +214,25 @@ def _coupling_kinetic(vp, vx, vy, r, phi, p, sh):
     lr_s = (vp["mass_kg"] * vp["lr_m"] - vp["unsprung_mass_front_kg"] * l) / vp["sprung_mass_kg"]
     xs = lr_s - vp["lr_m"]
     return sh * np.sin(phi) * r * vx - sh * np.cos(phi) * p * (vy + xs * r)
+
+
+def _stored_energy(vp, vx, vy, r, phi, p, w) -> dict[str, np.ndarray]:
+    """The mechanical energy the model stores (the module's E), by part, at the rows given."""
+    coupled = vp["roll_coupling_inertial"] != 0.0
+    sh = vp["sprung_mass_kg"] * vp["sprung_height_above_roll_axis_m"]  # m_s h_s
+    inertia = {wh: vp["spin_inertia_front_kgm2"] if wh in _FRONT else vp["spin_inertia_rear_kgm2"] for wh in WHEELS}
+    k_roll = vp["roll_stiffness_front_Nm_per_rad"] + vp["roll_stiffness_rear_Nm_per_rad"]
+    m_s_g_hs = vp["gravity_roll_moment"] * vp["sprung_mass_kg"] * G * vp["sprung_height_above_roll_axis_m"]
+    return {
+        "kinetic_translation_change_J": 0.5 * vp["mass_kg"] * (vx * vx + vy * vy),
+        "kinetic_yaw_change_J": 0.5 * vp["yaw_inertia_kgm2"] * r * r,
+        "kinetic_roll_change_J": (0.5 * (vp["roll_inertia_kgm2"] + sh * vp["sprung_height_above_roll_axis_m"]) * p * p
+                                  + _coupling_kinetic(vp, vx, vy, r, phi, p, sh)) if coupled
+                                 else 0.5 * vp["roll_inertia_kgm2"] * p * p,
+        "kinetic_wheel_spin_change_J": sum(0.5 * inertia[wh] * w[wh] ** 2 for wh in WHEELS),
+        "potential_roll_spring_change_J": 0.5 * k_roll * phi * phi,
+        "potential_gravity_change_J": m_s_g_hs * (np.cos(phi) - 1.0),  # the sprung CG sinks as it rolls out
+    }
 
 
 def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
@@ -183,35 +253,35 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
     to every logged instant (and ``time_s``).
     """
     vp = vehicle_params(vehicle)
-    t = np.ascontiguousarray(signals["time_s"], dtype=float)
-    dt = np.diff(t)
+    sig = _reader(signals)
+    t = sig("time_s")
     if len(t) < 1:
         raise EvdiffInputError("the run logged no rows: it has no energy ledger")
-    s = {}
-
-    def sig(name):
-        if name not in s:
-            s[name] = np.ascontiguousarray(signals[name], dtype=float)  # a log column is strided
-        return s[name]
+    work = _integrator(t, cumulative)
 
     vx, vy, r = sig("vx_mps"), sig("vy_mps"), sig("yaw_rate_radps")
     phi, p = sig("roll_rad"), sig("roll_rate_radps")
     w = {wh: sig(f"wheel_speed_{wh}_radps") for wh in WHEELS}
     coupled = vp["roll_coupling_inertial"] != 0.0
     sh = vp["sprung_mass_kg"] * vp["sprung_height_above_roll_axis_m"]  # m_s h_s
-    inertia = {wh: vp["spin_inertia_front_kgm2"] if wh in _FRONT else vp["spin_inertia_rear_kgm2"] for wh in WHEELS}
 
-    dw: dict[str, np.ndarray] = {}  # work over each interval, by term
+    dw: dict = {}  # work by term: over each interval (cumulative), else over the run
 
     # --- motors: P_m = T_m w_m (E20); the torque just before a sample is the one the state records
     for m in motors:
         speed = sum(w[x] for x in _AXLES[m]) / 2.0 if m in _AXLES else w[m]
         plus = sig(f"torque_{m}_Nm") * speed
         lagged = vp[f"motor_{m}_time_constant_s"] > 0.0  # a lagged torque is continuous: the output is both
-        minus = (sig(f"torque_{m}_Nm") if lagged else sig(f"torque_{m}_state_Nm")) * speed
-        dw[f"motor_{m}_drive_work_J"] = _interval(np.maximum(plus, 0.0), np.maximum(minus, 0.0), dt)
-        dw[f"motor_{m}_regen_work_J"] = _interval(np.minimum(plus, 0.0), np.minimum(minus, 0.0), dt)
-        dw[f"motor_{m}_abs_work_J"] = _interval(np.abs(plus), np.abs(minus), dt)
+        t_minus = sig(f"torque_{m}_Nm") if lagged else sig(f"torque_{m}_state_Nm")
+        if lagged:
+            dw[f"motor_{m}_drive_work_J"] = work(np.maximum(plus, 0.0))
+            dw[f"motor_{m}_regen_work_J"] = work(np.minimum(plus, 0.0))
+            dw[f"motor_{m}_abs_work_J"] = work(np.abs(plus))
+        else:
+            minus = t_minus * speed
+            dw[f"motor_{m}_drive_work_J"] = work(np.maximum(plus, 0.0), np.maximum(minus, 0.0))
+            dw[f"motor_{m}_regen_work_J"] = work(np.minimum(plus, 0.0), np.minimum(minus, 0.0))
+            dw[f"motor_{m}_abs_work_J"] = work(np.abs(plus), np.abs(minus))
         if m in _AXLES and vp[f"diff_{m}_type"] == DIFF_LSD:
             # limited-slip clutch: it passes `transfer` from the right wheel to the left, so the
             # wheels take T w_m + transfer (w_l - w_r); slipping, |transfer| is its capacity
@@ -219,92 +289,83 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
             left, right = _AXLES[m]
             slip = w[left] - w[right]
             d_plus = sig(f"diff_{m}_transfer_Nm") * slip
-            t_minus = sig(f"torque_{m}_Nm") if lagged else sig(f"torque_{m}_state_Nm")
             cap = 0.5 * (vp[f"diff_{m}_preload_Nm"] + vp[f"diff_{m}_locking"] * np.abs(t_minus))
             d_minus = -cap * np.abs(slip)
-            dw[f"differential_friction_{m}_J"] = _interval(d_plus, d_minus, dt)
+            dw[f"differential_friction_{m}_J"] = work(d_plus, d_minus)
 
     # --- per wheel: tyre slip power F . v_slip, rolling resistance, friction brake (E8, E19)
-    slip = contact_slip_velocity(signals, vp)
+    trig = _steer_trig(sig)
+    slip = _slip_velocity(vp, sig, trig)
     sum_fyb = np.zeros_like(t)
+    brake_lagged = vp["brake_time_constant_s"] > 0.0
+    if not brake_lagged:
+        demand = sig("brake_demand")
+        held = np.concatenate(([0.0], demand[:-1]))  # the demand held over the period ending here
     for wh in WHEELS:
-        fx, fy, fz, delta = sig(f"fx_{wh}_N"), sig(f"fy_{wh}_N"), sig(f"fz_{wh}_N"), sig(f"steer_{wh}_rad")
-        p_long, p_lat = fx * slip[wh][0], fy * slip[wh][1]
-        dw[f"tyre_slip_longitudinal_{wh}_J"] = _interval(p_long, p_long, dt)
-        dw[f"tyre_slip_lateral_{wh}_J"] = _interval(p_lat, p_lat, dt)
+        fx, fy, fz = sig(f"fx_{wh}_N"), sig(f"fy_{wh}_N"), sig(f"fz_{wh}_N")
+        dw[f"tyre_slip_longitudinal_{wh}_J"] = work(fx * slip[wh][0])
+        dw[f"tyre_slip_lateral_{wh}_J"] = work(fy * slip[wh][1])
         # rolling resistance a Fz, against the spin and smoothed through w = 0 (E19)
         p_rr = -vp["rolling_resistance_arm_m"] * fz * w[wh] ** 2 / np.maximum(np.abs(w[wh]), 1.0)
-        dw[f"rolling_resistance_{wh}_J"] = _interval(p_rr, p_rr, dt)
+        dw[f"rolling_resistance_{wh}_J"] = work(p_rr)
         # friction brake: signed against the spin; without a brake lag it follows the held demand
-        b = sig(f"brake_torque_{wh}_Nm")
-        b_plus = b * w[wh]
-        if vp["brake_time_constant_s"] > 0.0:
-            b_minus = b_plus
+        b_plus = sig(f"brake_torque_{wh}_Nm") * w[wh]
+        if brake_lagged:
+            dw[f"brake_{wh}_work_J"] = work(b_plus)
         else:
             b_max = vp["brake_max_front_wheel_Nm"] if wh in _FRONT else vp["brake_max_rear_wheel_Nm"]
-            demand = sig("brake_demand")
-            held = np.concatenate(([0.0], demand[:-1]))  # the demand held over the period ending here
-            b_minus = -np.abs(w[wh]) * held * b_max
-        dw[f"brake_{wh}_work_J"] = _interval(b_plus, b_minus, dt)
-        sum_fyb = sum_fyb + fx * np.sin(delta) + fy * np.cos(delta)  # the lateral force in body axes (E3b)
+            dw[f"brake_{wh}_work_J"] = work(b_plus, -np.abs(w[wh]) * held * b_max)
+        if not coupled:  # the lateral force in body axes (E3b)
+            if trig[wh] is None:
+                sum_fyb = sum_fyb + fy
+            else:
+                sum_fyb = sum_fyb + fx * trig[wh][1] + fy * trig[wh][0]
 
     # --- roll: damper (E4), and the lateral forces' roll work that the uncoupled model takes from
     # nowhere: p (m_s h_s / m) sum Fyb (E3c); 0 with the inertial coupling (E2c), which pays for it
     c_roll = vp["roll_damping_front_Nms_per_rad"] + vp["roll_damping_rear_Nms_per_rad"]
-    p_damp = -c_roll * p * p
-    dw["roll_damping_work_J"] = _interval(p_damp, p_damp, dt)
-    p_src = np.zeros_like(t) if coupled else p * (sh / vp["mass_kg"]) * sum_fyb
-    dw["roll_coupling_source_J"] = _interval(p_src, p_src, dt)
+    dw["roll_damping_work_J"] = work(-c_roll * p * p)
+    dw["roll_coupling_source_J"] = work(sum_fyb if coupled else p * (sh / vp["mass_kg"]) * sum_fyb)
 
-    # --- stored energy at every row (state only: exact at the samples)
-    k_roll = vp["roll_stiffness_front_Nm_per_rad"] + vp["roll_stiffness_rear_Nm_per_rad"]
-    m_s_g_hs = vp["gravity_roll_moment"] * vp["sprung_mass_kg"] * G * vp["sprung_height_above_roll_axis_m"]
-    stored = {
-        "kinetic_translation_change_J": 0.5 * vp["mass_kg"] * (vx * vx + vy * vy),
-        "kinetic_yaw_change_J": 0.5 * vp["yaw_inertia_kgm2"] * r * r,
-        "kinetic_roll_change_J": (0.5 * (vp["roll_inertia_kgm2"] + sh * vp["sprung_height_above_roll_axis_m"]) * p * p
-                                  + _coupling_kinetic(vp, vx, vy, r, phi, p, sh)) if coupled
-                                 else 0.5 * vp["roll_inertia_kgm2"] * p * p,
-        "kinetic_wheel_spin_change_J": sum(0.5 * inertia[wh] * w[wh] ** 2 for wh in WHEELS),
-        "potential_roll_spring_change_J": 0.5 * k_roll * phi * phi,
-        "potential_gravity_change_J": m_s_g_hs * (np.cos(phi) - 1.0),  # the sprung CG sinks as it rolls out
-    }
+    # --- stored energy (state only: exact at the samples): at every row, or for the totals at
+    # the first and the last only
+    rows = slice(None) if cumulative else [0, len(t) - 1]
+    stored = _stored_energy(vp, vx[rows], vy[rows], r[rows], phi[rows], p[rows], {wh: w[wh][rows] for wh in WHEELS})
     if cumulative:  # every term from the first row to each row
         cum = {k: _cumulative(v) for k, v in dw.items()}
         cum.update({k: v - v[0] for k, v in stored.items()})
         zero = np.zeros_like(t)
     else:  # the run's totals only (what the metrics ask of every run: no cumulative arrays)
-        cum = {k: float(np.sum(v)) for k, v in dw.items()}
+        cum = dw
         cum.update({k: float(v[-1] - v[0]) for k, v in stored.items()})
         zero = 0.0
 
-    def total(prefix, suffix=""):
-        keys = [k for k in cum if k.startswith(prefix) and k.endswith(suffix)]
-        return sum((cum[k] for k in keys), zero)
+    def total(keys):
+        return sum((cum[k] for k in keys if k in cum), zero)
 
     out = {"time_s": t}
     for m in motors:
         out[f"motor_{m}_drive_work_J"] = cum[f"motor_{m}_drive_work_J"]
         out[f"motor_{m}_regen_work_J"] = cum[f"motor_{m}_regen_work_J"]
         out[f"motor_{m}_work_J"] = cum[f"motor_{m}_drive_work_J"] + cum[f"motor_{m}_regen_work_J"]
-    out["motor_drive_work_J"] = total("motor_", "_drive_work_J")
-    out["motor_regen_work_J"] = total("motor_", "_regen_work_J")
+    out["motor_drive_work_J"] = total(f"motor_{m}_drive_work_J" for m in motors)
+    out["motor_regen_work_J"] = total(f"motor_{m}_regen_work_J" for m in motors)
     out["motor_work_J"] = out["motor_drive_work_J"] + out["motor_regen_work_J"]
-    out["motor_abs_work_J"] = total("motor_", "_abs_work_J")
+    out["motor_abs_work_J"] = total(f"motor_{m}_abs_work_J" for m in motors)
     for prefix in ("brake_", "rolling_resistance_", "tyre_slip_longitudinal_", "tyre_slip_lateral_"):
         for wh in WHEELS:
             key = f"{prefix}{wh}_work_J" if prefix == "brake_" else f"{prefix}{wh}_J"
             out[key] = cum[key]
-    out["brake_work_J"] = total("brake_", "_work_J")
-    out["tyre_slip_longitudinal_work_J"] = total("tyre_slip_longitudinal_")
-    out["tyre_slip_lateral_work_J"] = total("tyre_slip_lateral_")
+    out["brake_work_J"] = total(f"brake_{wh}_work_J" for wh in WHEELS)
+    out["tyre_slip_longitudinal_work_J"] = total(f"tyre_slip_longitudinal_{wh}_J" for wh in WHEELS)
+    out["tyre_slip_lateral_work_J"] = total(f"tyre_slip_lateral_{wh}_J" for wh in WHEELS)
     out["tyre_slip_work_J"] = out["tyre_slip_longitudinal_work_J"] + out["tyre_slip_lateral_work_J"]
-    out["rolling_resistance_work_J"] = total("rolling_resistance_")
+    out["rolling_resistance_work_J"] = total(f"rolling_resistance_{wh}_J" for wh in WHEELS)
     out["roll_damping_work_J"] = cum["roll_damping_work_J"]
     for a in _AXLES:
         if f"differential_friction_{a}_J" in cum:
             out[f"differential_friction_{a}_J"] = cum[f"differential_friction_{a}_J"]
-    out["differential_friction_work_J"] = total("differential_friction_")
+    out["differential_friction_work_J"] = total(f"differential_friction_{m}_J" for m in motors)
     out["roll_coupling_source_J"] = cum["roll_coupling_source_J"]
     for k in stored:
         out[k] = cum[k]
