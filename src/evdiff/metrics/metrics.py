@@ -71,10 +71,12 @@ METRICS: tuple[Metric, ...] = (
 results tables (sweeps) take their columns from."""
 
 
-def _trapz(y, x):
-    if len(x) < 2:
-        return 0.0
-    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
+def _trapezoid_weights(x):
+    """w with sum_k y_k w_k the trapezoidal rule of y over the samples x: w_k = 0.5 (x_k+1 -
+    x_k-1), halved at the ends (0 for fewer than two samples). Made once per run, each
+    integral is one dot product."""
+    dx = np.diff(x)
+    return 0.5 * (np.concatenate((dx, [0.0])) + np.concatenate(([0.0], dx)))
 
 
 def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
@@ -88,14 +90,15 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
     t0, t1 = window
     sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
     tw = t[sel]
-    beta = sol["side_slip_rad"]
-    r_err = sol["yaw_rate_target_radps"] - sol["yaw_rate_radps"]
     span = float(tw[-1] - tw[0]) if len(tw) > 1 else 0.0
     lived = span > 0  # a window of at least two samples: else its means and peaks are None
-    e_beta = _trapz(np.abs(beta[sel]), tw) / span if lived else None  # E34 (beta* = 0)
-    e_r = _trapz(np.abs(r_err[sel]), tw) / span if lived else None  # E35, E36
-    kin = sol["slip_ratio_inner"]
-    i_peak = int(np.argmax(np.abs(kin[sel]))) if lived else 0
+    abs_beta = np.abs(sol["side_slip_rad"][sel])
+    abs_r_err = np.abs((sol["yaw_rate_target_radps"] - sol["yaw_rate_radps"])[sel])
+    w_window = _trapezoid_weights(tw)
+    e_beta = float(abs_beta @ w_window) / span if lived else None  # E34 (beta* = 0)
+    e_r = float(abs_r_err @ w_window) / span if lived else None  # E35, E36
+    kin = sol["slip_ratio_inner"][sel]
+    i_peak = int(np.argmax(np.abs(kin))) if lived else 0
     out = {
         "e_beta": e_beta,
         "e_r": e_r,
@@ -105,20 +108,21 @@ def compute_metrics(sol, window: tuple[float, float] | None = None) -> dict:
         "stable": bool(sol.stable),
         "cause": sol.cause,
         "t_loss_s": float(sol.t_loss_s) if sol.t_loss_s is not None else None,
-        "peak_abs_side_slip_rad": float(np.max(np.abs(beta[sel]))) if lived else None,
-        "peak_abs_yaw_rate_error_radps": float(np.max(np.abs(r_err[sel]))) if lived else None,
-        "peak_inner_slip_ratio": float(kin[sel][i_peak]) if lived else None,
+        "peak_abs_side_slip_rad": float(np.max(abs_beta)) if lived else None,
+        "peak_abs_yaw_rate_error_radps": float(np.max(abs_r_err)) if lived else None,
+        "peak_inner_slip_ratio": float(kin[i_peak]) if lived else None,
         "min_vx_mps": float(np.min(sol["vx_mps"])),
         "peak_abs_torque_difference_Nm": float(np.max(np.abs(
             (sol["drive_torque_fr_Nm"] - sol["drive_torque_fl_Nm"]) + (sol["drive_torque_rr_Nm"] - sol["drive_torque_rl_Nm"])))),
     }
+    w_run = _trapezoid_weights(t)
     for m in _ENERGY_ORDER:
         if m not in sol.motors:  # a slot the car has not
             out[f"energy_drawn_{m}_J"] = out[f"energy_regen_{m}_J"] = 0.0
             continue
         p = sol[f"power_{m}_W"]
-        out[f"energy_drawn_{m}_J"] = _trapz(np.maximum(p, 0.0), t)
-        out[f"energy_regen_{m}_J"] = _trapz(np.maximum(-p, 0.0), t)
+        out[f"energy_drawn_{m}_J"] = float(np.maximum(p, 0.0) @ w_run)
+        out[f"energy_regen_{m}_J"] = float(np.maximum(-p, 0.0) @ w_run)
     for sig, name, unit in (("side_slip", "side_slip_rad", "rad"), ("vx", "vx_mps", "mps")):
         seen = f"measured_{name}"
         err = (sol[seen] - sol[name]) if seen in sol.columns and len(t) else np.zeros(1)
