@@ -6,7 +6,8 @@ The sweep: the paper's 0.1 rad step (6 s), side-slip PID, fsae-ev, a grid of spe
 (``SPEC`` below), in this process (one core, the serial executor's path). Each run is
 made through the same calls as :func:`evdiff.sweeps.runner.run_one`, with a clock between
 them; the table is the mean per run over the repeats (warm: the compiled loop is loaded
-first). Nothing asserts.
+first). All times are this process's CPU time (``time.process_time``): the machine is
+shared, and the wall clock counts the other processes' turns too. Nothing asserts.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ def profile_runs(runs, context) -> dict:
     acc = dict.fromkeys(["base vehicle (validation, cached)", "vehicle overrides", "controller", "scenario",
                          "Simulation set-up (pack, plant, checks)", "reset + workspace + initial state",
                          "compiled loop", "Solution", "metrics", "row"], 0.0)
-    clock = time.perf_counter
+    clock = time.process_time  # CPU time: other processes' turns on a shared machine do not count
     for run in runs:
         t = clock()
         veh, ctrl, scen = {}, {}, {}
@@ -97,12 +98,12 @@ def main(argv=None):
         totals.append(profile_runs(runs, ctx))
     t_chunk = []
     for _ in range(args.repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         rows = run_chunk(ctx, runs)
-        t_chunk.append(time.perf_counter() - t0)
+        t_chunk.append(time.process_time() - t0)
     n = len(runs)
     unstable = sum(1 for r in rows if not r["stable"])
-    print(f"{n} runs ({unstable} lose stability), mean per run over {args.repeat} repeats (ms):")
+    print(f"{n} runs ({unstable} lose stability), mean per run over {args.repeat} repeats (CPU ms):")
     phases = totals[0].keys()
     total = 0.0
     for p in phases:
@@ -118,9 +119,9 @@ def main(argv=None):
     if "batch_size" in inspect.signature(run_chunk).parameters:
         t_b = []
         for _ in range(args.repeat):
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             run_chunk(ctx, runs, batch_size=16)
-            t_b.append(time.perf_counter() - t0)
+            t_b.append(time.process_time() - t0)
         print(f"the same, batched 16 at a time: {min(t_b) / n * 1e3:.3f} ms per run, {n / min(t_b):.1f} runs/s")
 
 

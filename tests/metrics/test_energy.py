@@ -195,3 +195,20 @@ def test_the_ledger_in_a_solution_and_in_the_metrics(run, fsae):
         bare.energy()
     assert compute_metrics(bare)["energy_residual_J"] is None
     assert bare.energy(heavy) == hsol.energy()
+
+
+@pytest.mark.parametrize("preset", ["fsae-ev", "fsae-ev-lsd"])
+def test_the_totals_are_the_cumulative_ledger_at_the_end(preset):
+    """The totals (what the metrics ask of every run) are computed without per-interval
+    arrays, the cumulative ledger with them: two paths over the same powers. Every term,
+    per motor, wheel and axle too, must end the same to 1e-12 of the motors' absolute work
+    (found <= 2e-15: rounding); a term taken with the wrong jump (the torque state for the
+    output, the demand not held) or missing in one path misses by far more (the PID's
+    regeneration, 6.5 kJ; the LSD clutch, 449 J)."""
+    controller = "side-slip-pid" if preset == "fsae-ev" else "equal-torque"
+    sol = Simulation(preset, controller, "step-0.1").solve()
+    totals, cum = sol.energy(), sol.energy(cumulative=True)
+    assert set(totals) == set(cum.columns) - {"time_s"}
+    scale = totals["motor_abs_work_J"]
+    for key, value in totals.items():
+        assert abs(cum[key].iloc[-1] - value) <= 1e-12 * scale, key
