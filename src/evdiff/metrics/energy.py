@@ -325,7 +325,7 @@ def energy_ledger(signals, vehicle, motors, cumulative: bool = False):
     # nowhere: p (m_s h_s / m) sum Fyb (E3c); 0 with the inertial coupling (E2c), which pays for it
     c_roll = vp["roll_damping_front_Nms_per_rad"] + vp["roll_damping_rear_Nms_per_rad"]
     dw["roll_damping_work_J"] = work(-c_roll * p * p)
-    dw["roll_coupling_source_J"] = work(sum_fyb if coupled else p * (sh / vp["mass_kg"]) * sum_fyb)
+    dw["roll_coupling_source_J"] = work(np.zeros_like(t) if coupled else p * (sh / vp["mass_kg"]) * sum_fyb)
 
     # --- stored energy (state only: exact at the samples): at every row, or for the totals at
     # the first and the last only
