@@ -155,6 +155,19 @@ def read_yaml(path: Path, error_cls):
     return load_yaml_text(read_text(path, error_cls, "YAML file"), path, error_cls)
 
 
+def read_spec(path, error_cls, what: str):
+    """(data, root node) of a spec file (a sweep's, a calibration's): a missing file is
+    ``error_cls`` naming it as ``what``; a mapping gets the file's folder as ``base_dir``,
+    against which the files it names are read."""
+    p = Path(path)
+    if not p.is_file():
+        raise error_cls(f"{path}: no such {what} file")
+    data, root = read_yaml(p, error_cls)
+    if isinstance(data, dict):
+        data.setdefault("base_dir", str(p.parent.resolve()))
+    return data, root
+
+
 def parse_scalar(text: str, option: str, error_cls):
     """One command-line value by the rules of the files: ``0.5``, ``1e6`` -> float,
     ``true`` -> bool, ``measured`` -> str; ``.nan`` or ``.inf`` raise ``error_cls``

@@ -30,7 +30,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from evdiff._yamlfile import read_yaml, where
+from evdiff._yamlfile import read_spec, where
 from evdiff.errors import EvdiffInputError, SweepSpecError
 from evdiff.sweeps.spec import SimulationOptions, _stable_hash, validation_message
 
@@ -343,13 +343,8 @@ class ResolvedCalibration:
 def load_calibration(path: str | Path) -> ResolvedCalibration:
     """Load and check a calibration spec file; errors (:class:`CalibrationSpecError`)
     name the file, the field and its line."""
-    p = Path(path)
-    if not p.is_file():
-        raise CalibrationSpecError(f"{path}: no such calibration spec file")
-    data, root = read_yaml(p, CalibrationSpecError)
-    if isinstance(data, dict):
-        data.setdefault("base_dir", str(p.parent.resolve()))
-    return resolve_calibration(data, origin=str(p), root=root)
+    data, root = read_spec(path, CalibrationSpecError, "calibration spec")
+    return resolve_calibration(data, origin=str(path), root=root)
 
 
 def resolve_calibration(data, origin: str = "<calibration spec>", root=None) -> ResolvedCalibration:

@@ -64,7 +64,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from evdiff._yamlfile import problem, read_yaml, validation_message as _validation_message, where
+from evdiff._yamlfile import problem, read_spec, validation_message as _validation_message, where
 from evdiff.errors import EvdiffInputError, SweepSpecError
 
 PREFIXES = ("vehicle.", "controller.", "scenario.")
@@ -231,13 +231,8 @@ def load_spec(path: str | Path, allow_import: bool = False, max_runs: int = MAX_
     """Load and check a sweep spec file; errors (:class:`SweepSpecError`) name the file,
     the field and its line. ``allow_import``: let ``module:Class`` controllers import
     their module; ``max_runs``: the most runs the spec may make."""
-    p = Path(path)
-    if not p.is_file():
-        raise SweepSpecError(f"{path}: no such sweep spec file")
-    data, root = read_yaml(p, SweepSpecError)
-    if isinstance(data, dict):
-        data.setdefault("base_dir", str(p.parent.resolve()))
-    return resolve_spec(data, origin=str(p), root=root, allow_import=allow_import, max_runs=max_runs)
+    data, root = read_spec(path, SweepSpecError, "sweep spec")
+    return resolve_spec(data, origin=str(path), root=root, allow_import=allow_import, max_runs=max_runs)
 
 
 def resolve_spec(data, origin: str = "<sweep spec>", root=None, allow_import: bool = False,
