@@ -31,7 +31,7 @@ What is measured:
    2 proc / 1 proc >= 1.6, Dask / 2 proc >= 0.75.
 6. Cold start: a new process with an empty cache (fresh XDG_CACHE_HOME, no NUMBA_CACHE_DIR),
    to the end of its first 15 s run: everything compiles. Target <= 5 s.
-7. Peak memory (ru_maxrss) of a process running one 1 h run at 1 kHz, for log_every 1, 10,
+7. Peak memory (the process's own high-water mark, VmHWM) of a process running one 1 h run at 1 kHz, for log_every 1, 10,
    100. Target well under 1 GiB.
 """
 
@@ -273,22 +273,36 @@ MEMORY_CHILD = r"""
 import resource, sys
 from evdiff.scenarios import sine
 from evdiff.simulation import Simulation
+def peak_bytes():
+    # VmHWM: this process's own high-water mark. ru_maxrss is not: Linux carries the parent's
+    # resident set at fork over exec, so a child of a large benchmark process reads as large
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 def sim(duration_s, log_every):
     return Simulation("fsae-ev", "side-slip-pid", sine(0.1, frequency_Hz=1/6, speed_mps=15.0, onset_s=0.0,
                       duration_s=duration_s), log_every=log_every)
 sim(15.0, 1).solve()
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+base = peak_bytes()
 sol = sim(float(sys.argv[1]), int(sys.argv[2])).solve()
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print(base * 1024, peak * 1024, len(sol), sol.stable)
+peak = peak_bytes()
+print(base, peak, len(sol), sol.stable)
 """
 
 
 def bench_memory(duration_s: float = 3600.0, log_every=(1, 10, 100)) -> dict:
-    """Peak resident memory (ru_maxrss) of a process running one 1 h run at 1 kHz, after a
+    """Peak resident memory (VmHWM) of a process running one 1 h run at 1 kHz, after a
     15 s warm-up run (import, compiled code), for each ``log_every``; a 1 h log of every
     sample exceeds the default log limit (MAX_LOG_BYTES) and is refused before it allocates."""
     out = {}
+    # one child first, so that the compiled code is in the disk cache (a child that compiles
+    # would show LLVM's peak as the run's memory)
+    subprocess.run([sys.executable, "-c", MEMORY_CHILD, "15.0", "1"], capture_output=True, text=True)
     for every in log_every:
         res = subprocess.run([sys.executable, "-c", MEMORY_CHILD, str(duration_s), str(every)],
                              capture_output=True, text=True)
@@ -487,7 +501,7 @@ def report(res: dict, args) -> str:
         add("## 7. Peak memory of a 1 h run (3.6 million samples at 1 kHz)")
         add("")
         add("A process that runs the 15 s run once (import and compiled code), then one 3600 s run of the same "
-            "sine; peak resident set (ru_maxrss). The log is the only thing that grows with the run: "
+            "sine; peak resident set (VmHWM, the process's own: ru_maxrss would carry the benchmark parent's over fork and exec). The log is the only thing that grows with the run: "
             "(samples / log_every + 2) rows of the plant's logged columns.")
         add("")
         add("| log_every | log rows | RSS after warm-up (MiB) | peak RSS (MiB) | |")
