@@ -318,9 +318,10 @@ def bench_memory(duration_s: float = 3600.0, log_every=(1, 10, 100)) -> dict:
 # -- 5. sweep throughput ---------------------------------------------------------------------
 def sweep_spec(quick: bool) -> dict:
     amps = [0.03, 0.05, 0.07, 0.09] if quick else [0.03, 0.05, 0.07, 0.09, 0.11]
-    # 120 runs (~1 s on 2 workers) in the full set: with the 60 of earlier versions a
-    # scheduling hiccup of a few tens of ms on this shared machine moved the Dask ratio by ~0.1
-    speeds = [12.0, 15.0, 18.0] if quick else [11.0, 12.0, 13.0, 14.0, 15.0, 16.0, 17.0, 18.0]
+    # 480 runs in the full set (~12 s on 2 workers): since batched runs and cheaper metrics,
+    # the 120 of the last version took ~2.7 s on any pool, short enough for its fixed costs
+    # and the shared machine's noise to decide the ratios (2 processes / 1 read 1.00-1.32)
+    speeds = [12.0, 15.0, 18.0] if quick else [11.0 + 0.25 * i for i in range(32)]
     return {"name": "benchmark", "vehicle": "fsae-ev", "controllers": ["equal-torque", "ackermann", "side-slip-pid"],
             "scenario": {"kind": "sine", "amplitude_rad": 0.1, "frequency_Hz": 1.0 / 6.0, "onset_s": 0.0,
                          "speed_mps": SPEED_MPS, "duration_s": DURATION_S},
