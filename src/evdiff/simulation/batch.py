@@ -70,7 +70,7 @@ def _prepared(sim: Simulation) -> dict:
     """What one compiled run of ``sim`` needs, as ``Simulation.solve`` prepares it: the
     controller reset, the workspace from the initial state, the settings and the sensing."""
     c = sim.controller
-    c.reset(vehicle=sim.vehicle, sample_time_s=sim.ts, trim_torque_Nm=sim.trim_torque_Nm)
+    sim.reset_controller()
     sensing = sim._sensing()
     ws = Workspace(sim.initial_state(), 0, len(sim.logged))  # no log: the batch allocates it
     arrays = {n: getattr(ws, n) for n in _WS_FIELDS}
@@ -78,7 +78,7 @@ def _prepared(sim: Simulation) -> dict:
     arrays.update(vp=sim.vp, tp=sim.tp, rp=sim.rp, dp=sim.dp, cp=c.cp.copy(), cs=c.cs.copy(), lim=sim.lim,
                   cfg=sim.settings(),
                   status=ws.status, **{n: getattr(sensing, n) for n in _SENSE_FIELDS})
-    key = (sim.plant, sim.scenario.drive, c.kernel, sensing.kernel, len(sim.logged), sim.samples // sim.log_every + 2,
+    key = (sim.plant, sim.scenario.drive, c.kernel, sensing.kernel, len(sim.logged), sim.log_rows,
            tuple((n, a.shape) for n, a in arrays.items()))
     return {"key": key, "arrays": arrays, "sensing": sensing.kernel, "log_rows": key[5]}
 

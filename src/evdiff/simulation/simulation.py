@@ -177,13 +177,22 @@ class Simulation:
         if self.samples < 2:
             raise RunSizeError(f"sample_time_s = {self.ts:g} s: a run of {duration:g} s needs at least two controller "
                                "samples; give a shorter sample time or a longer run")
-        rows = self.samples // self.log_every + 2
+        rows = self.log_rows
         size = rows * len(self.logged) * 8
         if size > max_log_bytes:
             raise RunSizeError(
                 f"duration_s = {duration:g} s at sample_time_s = {self.ts:g} s logs {rows} rows of {len(self.logged)} "
                 f"values, {size / 2**20:.0f} MiB, above the limit of {max_log_bytes / 2**20:.0f} MiB: shorten the run, "
                 "log fewer rows (log_every) or raise max_log_bytes")
+
+    @property
+    def log_rows(self) -> int:
+        """Rows the log of a whole run takes: one every ``log_every`` samples, and the last."""
+        return self.samples // self.log_every + 2
+
+    def reset_controller(self) -> None:
+        """Reset the controller for this run (its car, sample time and trim torque)."""
+        self.controller.reset(vehicle=self.vehicle, sample_time_s=self.ts, trim_torque_Nm=self.trim_torque_Nm)
 
     @property
     def controller_name(self) -> str:
@@ -206,7 +215,7 @@ class Simulation:
 
     def workspace(self, log_rows: int | None = None) -> Workspace:
         """The arrays of a run from the initial state; room for every logged row by default."""
-        return Workspace(self.initial_state(), self.samples // self.log_every + 2 if log_rows is None else log_rows,
+        return Workspace(self.initial_state(), self.log_rows if log_rows is None else log_rows,
                          len(self.logged))
 
     def _sensing(self):
@@ -223,7 +232,7 @@ class Simulation:
             raise ValueError("this Simulation has no controller: step it with .stepper(), or give one")
         t0 = time.perf_counter()
         ws = self.workspace()
-        self.controller.reset(vehicle=self.vehicle, sample_time_s=self.ts, trim_torque_Nm=self.trim_torque_Nm)
+        self.reset_controller()
         if self.compiled:
             c = self.controller
             run_compiled(self.plant, self.scenario.drive, c.kernel, ws, self.vp, self.tp, self.rp, self.dp, c.cp,
