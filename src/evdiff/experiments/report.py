@@ -286,7 +286,8 @@ def bounds_section(cars, number: int) -> list[str]:
 
 def window_intro() -> list[str]:
     return [
-        "The paper's qualitative results hold together only over a narrow band of road grip. Each car's 12 runs "
+        "Whether a car keeps the paper's qualitative results, and over how much road grip: with less grip the "
+        "methods that should hold may lose the car, with more Ackermann may no longer spin. Each car's 12 runs "
         "are repeated at road_friction_scale (the tyre's LMUX = LMUY scale) "
         + ", ".join(f"{s:+.1%}" for s in W.GRIP_STEPS if s) + " from its own, and at each the following are "
         f"checked ({CHECK} = holds; numbers in `<car>/grip_window.csv`):", "",

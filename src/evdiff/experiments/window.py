@@ -1,8 +1,8 @@
 """The grip window: over how much road grip a car keeps the paper's qualitative results.
 
-The paper's results hang together only in a narrow band of tyre-road grip: with less, the
-methods that should hold lose the car in the 0.12 rad step or the 0.13 rad sine; with more,
-Ackermann no longer spins there. :func:`run_window` repeats the 12 runs at a handful of
+Where a car keeps the paper's results, they may hang together only in a band of tyre-road
+grip: with less, the methods that should hold may lose the car in the 0.12 rad step or the
+0.13 rad sine; with more, Ackermann may no longer spin there. :func:`run_window` repeats the 12 runs at a handful of
 values of ``tyre.road_friction_scale`` (the Magic Formula LMUX = LMUY scale) around the
 car's own (:data:`GRIP_STEPS`, relative) and checks at each the four results of
 :data:`CHECKS`; the *window* is the contiguous run of scanned values around the car's own
