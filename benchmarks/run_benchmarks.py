@@ -12,6 +12,10 @@ What is measured:
    best and median wall time of ``Simulation(...).solve()`` over N runs (and of the whole
    ``simulate()`` call, with building the simulation), and the real-time factor, for each
    built-in controller. Target: <= 30 ms (500x real time).
+1b. The same run on every shipped drive layout (two rear motors, one rear motor through a
+   limited-slip differential, two front motors, four motors), with equal torque and the
+   side-slip PID, and with one motor through an open or a locked differential. Issue 14's
+   target: the paper's run <= 7 ms (>= 90x CommonRoad).
 2. CommonRoad's multi-body model (``vehiclemodels.vehicle_dynamics_mb``, parameters
    ``parameters_vehicle2()``, initial state ``init_mb`` at 15 m/s) integrated by
    ``scipy.integrate.odeint`` (LSODA, default tolerances) over the same 15 s: its inputs
@@ -29,6 +33,8 @@ What is measured:
    sees; the cold figures, with starting the workers, are printed too): 1 worker process,
    2 worker processes, a Dask LocalCluster of 2 workers on 127.0.0.1. Targets:
    2 proc / 1 proc >= 1.6, Dask / 2 proc >= 0.75.
+5b. Sweep runs/s of one worker (one core) for batch sizes 1/8/32/64 (``sweep_batch.py``'s
+   64-run sweep, each size in its own fresh process). Issue 14's target: >= 3x batch 1.
 6. Cold start: a new process with an empty cache (fresh XDG_CACHE_HOME, no NUMBA_CACHE_DIR),
    to the end of its first 15 s run: everything compiles. Target <= 5 s.
 7. Peak memory (the process's own high-water mark, VmHWM) of a process running one 1 h run at 1 kHz, for log_every 1, 10,
@@ -160,6 +166,46 @@ def bench_rhs(vehicle, sol, repeats: int = 7) -> dict:
     evaluate_all(xs, us, vp, tp, rp, dx, aux)
     best, _, _ = timed(lambda: evaluate_all(xs, us, vp, tp, rp, dx, aux), repeats)
     return {"per_eval_s": best / len(xs), "evals": len(xs)}
+
+
+# -- 1b. one run per drive layout ---------------------------------------------------------
+LAYOUT_CARS = ("fsae-ev", "fsae-ev-lsd", "fsae-ev-fwd", "fsae-ev-awd")
+"""The shipped drive layouts: two rear motors (the paper's), one rear motor through a
+limited-slip differential, two front motors, four motors."""
+LAYOUT_CONTROLLERS = ("equal-torque", "side-slip-pid", "open-differential", "locked-differential")
+
+
+def bench_layouts(repeats: int) -> dict:
+    """The same 15 s run on every shipped drive layout, with equal torque and the side-slip
+    PID, and on the paper's car with the mechanical differentials (one motor through an open
+    or a locked differential): best / median of ``repeats``, round robin. A combination
+    that cannot be built is reported, not timed."""
+    from evdiff.errors import EvdiffInputError
+    from evdiff.parameters.baselines import resolve
+    from evdiff.parameters.vehicle import load_vehicle
+    from evdiff.simulation import Simulation
+
+    scen = paper_sine()
+    cases = [(car, c) for car in LAYOUT_CARS for c in LAYOUT_CONTROLLERS[:2]]
+    cases += [("fsae-ev", c) for c in LAYOUT_CONTROLLERS[2:]]
+    out, ok = {}, {}
+    for car, c in cases:
+        try:
+            built = resolve(load_vehicle(car), c)  # a mechanical baseline: its one-motor car, equal torque
+            Simulation(*built, scen).solve()  # load/compile
+            ok[(car, c)] = built
+        except EvdiffInputError as exc:
+            out[f"{car} / {c}"] = {"error": str(exc).splitlines()[0][:160]}
+    times = {case: [] for case in ok}
+    for _ in range(repeats):
+        for (car, c), built in ok.items():
+            sim = Simulation(*built, scen)
+            t0 = time.perf_counter()
+            sim.solve()
+            times[(car, c)].append(time.perf_counter() - t0)
+    for (car, c), ts in times.items():
+        out[f"{car} / {c}"] = {"best_s": min(ts), "median_s": statistics.median(ts)}
+    return out
 
 
 # -- 2. CommonRoad multi-body reference -----------------------------------------------------
@@ -381,6 +427,27 @@ def bench_sweeps(quick: bool, repeats: int, dask: bool) -> dict:
     return results
 
 
+# -- 5b. sweep runs/s per core against the batch size ---------------------------------------
+BATCH_SIZES = (1, 8, 32, 64)
+
+
+def bench_batch_sizes(rounds: int, repeats: int = 2) -> dict:
+    """One worker's runs/s (one core) for each batch size, with ``sweep_batch.py``'s 64-run
+    sweep (the paper's step, side-slip PID, 8 speeds x 8 gains): each size in a fresh process
+    of its own per round (warmed, compilation excluded), the order turned each round, best
+    of the rounds. Batch size 1 is the unbatched loop, one run after the other."""
+    import sweep_batch
+
+    got = {s: [] for s in BATCH_SIZES}
+    for r in range(rounds):
+        for size in (BATCH_SIZES if r % 2 == 0 else BATCH_SIZES[::-1]):
+            got[size].append(sweep_batch.run_side(HERE.parent / "src", str(size), repeats))
+    n = got[BATCH_SIZES[0]][0]["runs"]
+    return {"runs": n, "unstable": got[BATCH_SIZES[0]][0]["unstable"], "rounds": rounds,
+            "chunk_runs_per_s": {s: n / min(min(g["chunk"]) for g in got[s]) for s in BATCH_SIZES},
+            "sweep_runs_per_s": {s: n / min(min(g["sweep"]) for g in got[s]) for s in BATCH_SIZES}}
+
+
 # -- report ---------------------------------------------------------------------------------
 def report(res: dict, args) -> str:
     import numba
@@ -416,6 +483,20 @@ def report(res: dict, args) -> str:
         add(f"| {name} | {1e3 * r['best_s']:.1f} | {1e3 * r['median_s']:.1f} | {1e3 * r['full_median_s']:.1f} | "
             f"{r['rtf_best']:.0f} | {verdict(r['best_s'] <= 0.030)} |")
     add("")
+    if "layouts" in res:
+        add("## 1b. One run per drive layout")
+        add("")
+        add(f"The same 15 s run on each shipped drive layout and with the mechanical differentials; best / median "
+            f"of {res['layout_repeats']} runs, compiled and warm.")
+        add("")
+        add("| car / controller | solve best (ms) | solve median (ms) |")
+        add("|---|---|---|")
+        for case, r in res["layouts"].items():
+            if "error" in r:
+                add(f"| {case} | not built: {r['error']} | |")
+            else:
+                add(f"| {case} | {1e3 * r['best_s']:.1f} | {1e3 * r['median_s']:.1f} |")
+        add("")
     add("## 2. CommonRoad multi-body model with scipy odeint, same manoeuvre")
     add("")
     add(f"`vehicle_dynamics_mb`, `parameters_vehicle2()`, `init_mb` at 15 m/s; inputs: steering velocity "
@@ -498,6 +579,23 @@ def report(res: dict, args) -> str:
         add("|---|---|---|")
         add(f"| {cc['wall_s']:.1f} | {cc['in_process_s']:.1f} | {verdict(cc['wall_s'] <= 5.0)} |")
         add("")
+    if "batch" in res:
+        b = res["batch"]
+        c1, s1 = b["chunk_runs_per_s"][1], b["sweep_runs_per_s"][1]
+        add("## 5b. Sweep runs/s per core against the batch size")
+        add("")
+        add(f"One worker process (one core): {b['runs']} runs of the paper's 0.1 rad step (6 s), side-slip PID, "
+            f"8 speeds x 8 gains ({b['unstable']} lose stability and leave their batch); each batch size in a fresh "
+            f"process per round, warmed, best of {b['rounds']} rounds (`benchmarks/sweep_batch.py`'s sweep). "
+            "`run_chunk` is what a worker does per chunk (build, loop, metrics); the serial sweep adds the "
+            "Parquet store. Batch size 1 runs the runs one after the other.")
+        add("")
+        add("| batch size | run_chunk runs/s | x batch 1 | serial Sweep.run runs/s | x batch 1 |")
+        add("|---|---|---|---|---|")
+        for size, c in b["chunk_runs_per_s"].items():
+            w = b["sweep_runs_per_s"][size]
+            add(f"| {size} | {c:.1f} | {c / c1:.2f} | {w:.1f} | {w / s1:.2f} |")
+        add("")
     if "memory" in res:
         add("## 7. Peak memory of a 1 h run (3.6 million samples at 1 kHz)")
         add("")
@@ -521,6 +619,13 @@ def report(res: dict, args) -> str:
     add(f"| one run <= 30 ms (side-slip-pid, best) | {1e3 * paper['best_s']:.1f} ms | {verdict(paper['best_s'] <= 0.03)} |")
     ratio = cr["best_s"] / paper["best_s"]
     add(f"| >= 40x CommonRoad MB + odeint (side-slip-pid) | {ratio:.1f}x | {verdict(ratio >= 40)} |")
+    add(f"| one run <= 7 ms (issue 14; side-slip-pid, best) | {1e3 * paper['best_s']:.1f} ms | "
+        f"{verdict(paper['best_s'] <= 0.007)} |")
+    add(f"| >= 90x CommonRoad MB + odeint (issue 14) | {ratio:.1f}x | {verdict(ratio >= 90)} |")
+    if "batch" in res:
+        best = max(res["batch"]["chunk_runs_per_s"].values()) / res["batch"]["chunk_runs_per_s"][1]
+        add(f"| batched sweep >= 3x runs/s per core over one by one (best batch size, run_chunk) | {best:.2f}x | "
+            f"{verdict(best >= 3)} |")
     add(f"| Python controller >= 50x real time | {py['rtf_median']:.0f}x | {verdict(py['rtf_median'] >= 50)} |")
     add(f"| new process to first run <= 3 s | {cold['median_s']:.2f} s | {verdict(cold['median_s'] <= 3)} |")
     add(f"| 2 proc / 1 proc >= 1.6 | {r21:.2f} | {verdict(r21 >= 1.6)} |")
@@ -547,6 +652,9 @@ def main(argv=None) -> int:
            "repeats": repeats}
     print("1/5 evdiff single run ...", flush=True)
     res["single"] = bench_single(repeats)
+    print("1b drive layouts ...", flush=True)
+    res["layout_repeats"] = 5 if args.quick else 11
+    res["layouts"] = bench_layouts(res["layout_repeats"])
     print("2/5 CommonRoad multi-body + odeint ...", flush=True)
     res["commonroad"] = bench_commonroad(2 if args.quick else 3)
     print("3/5 Python controller ...", flush=True)
@@ -557,6 +665,8 @@ def main(argv=None) -> int:
     print("5/5 sweep throughput ...", flush=True)
     res["sweep_repeats"] = 2 if args.quick else 3
     res["sweeps"] = bench_sweeps(args.quick, res["sweep_repeats"], dask=not args.no_dask)
+    print("5b sweep runs/s per core against the batch size ...", flush=True)
+    res["batch"] = bench_batch_sizes(1 if args.quick else 3)
     if not args.no_cold_compile:
         print("6/7 cold start with an empty cache (compiles everything) ...", flush=True)
         res["cold_compile"] = bench_cold_compile()
