@@ -96,6 +96,15 @@ SPEC_HEAD = "vehicle: fsae-ev\ncontrollers: [side-slip-pid]\nscenario: step-0.1\
      "monte_carlo.samples", 5, "greater than 0"),
     ("monte_carlo:\n  samples: 2\n  seed: 1\n  parameters:\n    vehicle.chassis.mass_kg: {dist: uniform, low: 3, high: 2}\n",
      "monte_carlo.parameters.vehicle.chassis.mass_kg", 8, "smaller than high"),
+    # a continuous distribution's reach is checked against the field before any run: a uniform's
+    # ends, a truncated normal's bounds, an untruncated normal's mean -/+ 6 std (a draw past it
+    # would fail its run in the middle of the sweep)
+    ("monte_carlo:\n  samples: 2\n  seed: 1\n  parameters:\n    vehicle.chassis.mass_kg: {dist: uniform, low: -5, high: 300}\n",
+     "monte_carlo.parameters.vehicle.chassis.mass_kg.low", 8, "greater than 0"),
+    ("monte_carlo:\n  samples: 2\n  seed: 1\n  parameters:\n    vehicle.chassis.mass_kg: {dist: normal, mean: 50, std: 10}\n",
+     "monte_carlo.parameters.vehicle.chassis.mass_kg.mean", 8, "mean - 6 std"),
+    ("monte_carlo:\n  samples: 2\n  seed: 1\n  parameters:\n    scenario.speed_mps: {dist: loguniform, low: 10, high: 1.0e+4}\n",
+     "monte_carlo.parameters.scenario.speed_mps.high", 8, "less than or equal"),
     ("chunk_sise: 4\n", "chunk_sise", 4, "unknown key"),
     ("simulation: {method: rk3}\n", "simulation.method", 4, "rk2"),
     # grid values are checked before any run is made: no value twice, one kind per column, finite

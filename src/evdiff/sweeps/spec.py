@@ -138,6 +138,25 @@ class Distribution(_Model):
                 return v
 
 
+NORMAL_REACH_STD = 6.0
+"""How far an untruncated normal is checked: mean +/- 6 std, which a draw passes about once in
+1e9 (two-sided 2e-9). A field's bound inside that reach refuses the spec at load, with the
+advice to truncate: otherwise the rare draw beyond it fails its run in the middle of a sweep."""
+
+
+def _support_ends(d: "Distribution") -> list:
+    """((name,), value) of the ends a continuous distribution's draws reach: low and high of a
+    uniform or loguniform, the bounds of a truncated normal, and mean -/+ NORMAL_REACH_STD
+    std on a side a normal leaves open. Checked against the parameter's field before any run,
+    so that no draw can fail its run."""
+    if d.dist == "choice":
+        return []
+    if d.dist in ("uniform", "loguniform"):
+        return [(("low",), d.low), (("high",), d.high)]
+    return [(("low",), d.low) if d.low is not None else (("mean",), d.mean - NORMAL_REACH_STD * d.std),
+            (("high",), d.high) if d.high is not None else (("mean",), d.mean + NORMAL_REACH_STD * d.std)]
+
+
 class MonteCarlo(_Model):
     samples: int = Field(gt=0, description="draws (per grid point, if there is a grid)")
     seed: int = Field(ge=0, description="makes the draws reproducible")
@@ -429,6 +448,8 @@ class ResolvedSpec:
         for k, d in (spec.monte_carlo.parameters.items() if spec.monte_carlo else ()):
             for i, v in enumerate(d.values if d.dist == "choice" else ()):
                 yield self.columns[k], ("monte_carlo", "parameters", k, "values", i), v
+            for loc, v in _support_ends(d):
+                yield self.columns[k], ("monte_carlo", "parameters", k, *loc), v
 
     def _check_each_value(self, fail) -> None:
         """Each value against its own field's bounds and plausible range, on the base with the
@@ -449,7 +470,16 @@ class ResolvedSpec:
         scen = {**self.scenario.model_dump(), **{c.split(".", 1)[1]: v for c, v in fixed.items()
                                                  if c.startswith("scenario.")}}
         builtin = [c for c in self.spec.controllers if c in names()]
+        plain_fail = fail
+
+        def fail(loc, msg):  # noqa: F811 (the draws' reach of a normal says where its value comes from)
+            if loc[0] == "monte_carlo" and loc[-1] == "mean":
+                msg += (f" (at {v:g}, mean {'-' if v < mean else '+'} {NORMAL_REACH_STD:g} std: an untruncated normal's "
+                        f"draws reach it about once in 1e9; truncate it with 'low'/'high' inside the bound)")
+            plain_fail(loc, msg)
+
         for col, loc, v in self._each_value():
+            mean = self.spec.monte_carlo.parameters[loc[2]].mean if loc[0] == "monte_carlo" else None
             prefix, key = col.split(".", 1)
             if prefix == "scenario":
                 try:
