@@ -16,7 +16,7 @@ from evdiff.controllers.base import COMMON, COMMON_STATE, K_FIRST, P_TS, Builtin
 from evdiff.errors import EvdiffInputError
 from evdiff.layout import WHEELS, Layout, Row, per_wheel
 from evdiff.models.layout import (
-    C_TM, M_BRAKE, M_DELTA, M_VX, M_VX_TARGET, M_W1, V_DF, V_DR, V_LF, V_LR, V_MPRES, V_MREGEN, V_RW,
+    C_TM, M_BRAKE, M_DELTA, M_RELEASED, M_VX, M_VX_TARGET, M_W1, V_DF, V_DR, V_LF, V_LR, V_MPRES, V_MREGEN, V_RW,
 )
 from evdiff.models.vehicle import motor_torque_limit
 
@@ -80,7 +80,10 @@ def step(cp, cs, vp, meas, cmd):
     slip as well as on their difference; the speed unit gives T_base."""
     ts = cp[P_TS]
     rw = vp[V_RW]
-    if meas[M_BRAKE] > 0.0:  # the driver brakes: the drive is off, the wheel loops hold their integrals
+    # the driver brakes or coasts (throttle released): the drive is off, the wheel loops
+    # hold their integrals (their torque is the drive itself: with either speed source a
+    # loop on a free-rolling wheel would push against its rolling resistance)
+    if meas[M_BRAKE] > 0.0 or meas[M_RELEASED] != 0.0:
         for i in range(4):
             cmd[C_TM + i] = 0.0
         cs[K_FIRST] = 0.0

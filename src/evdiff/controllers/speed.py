@@ -1,6 +1,7 @@
 """The speed unit every built-in method shares (docs/controllers.md): a PID from the
 speed error vx* - vx to the base torque of each driven wheel, with anti-windup by
-conditional integration against the motor limit (the tightest driven wheel's)."""
+conditional integration against the motor limit (the tightest driven wheel's); off while
+the driver brakes or coasts."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from evdiff._jit import njit
 from evdiff._plausible import plausible
 from evdiff.controllers.base import Section
 from evdiff.layout import Layout, Row
-from evdiff.models.layout import M_BRAKE, M_VX, M_VX_TARGET, M_W1
+from evdiff.models.layout import M_BRAKE, M_RELEASED, M_VX, M_VX_TARGET, M_W1
 from evdiff.models.vehicle import drive_limit_per_wheel
 
 
@@ -53,9 +54,10 @@ def initial_state(prefix: str, settings_ki: float, trim_torque_Nm: float) -> dic
 def base_torque(cp, p0, cs, s0, first, ts, vp, meas):
     """Base torque of each driven wheel (N m). ``p0``/``s0``: where this block starts in the
     controller's parameter and state vectors; ``first``: the run's first sample. While the
-    driver brakes, the drive is off (no torque, the integrator held): the speed unit stands
-    for the driver's right foot, which is on the brake pedal then."""
-    if meas[M_BRAKE] > 0.0:
+    driver brakes or has released the throttle (coasting), the drive is off (no torque, the
+    integrator held): the speed unit stands for the driver's right foot, which is on the
+    brake pedal or off the throttle then."""
+    if meas[M_BRAKE] > 0.0 or meas[M_RELEASED] != 0.0:
         cs[s0 + K_EPREV] = meas[M_VX_TARGET] - meas[M_VX]
         return 0.0
     e = meas[M_VX_TARGET] - meas[M_VX]

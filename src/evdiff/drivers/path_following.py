@@ -35,6 +35,7 @@ from evdiff.layout import Layout, Row, Table
 from evdiff.models.layout import D_INDEX, D_STEER, D_TIME, STATE
 
 NAME = "path-following"
+COASTS = True  # its target speed, brakes and throttle are the open-loop driver's (open_loop.longitudinal)
 
 S_X, S_Y, S_PSI, S_VX = STATE["x_m"], STATE["y_m"], STATE["heading_rad"], STATE["vx_mps"]
 

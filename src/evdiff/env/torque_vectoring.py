@@ -46,12 +46,13 @@ OBS_NAMES = OBSERVATION.names
 # bounds of the observation: beyond any state a running car reaches (observations clip here)
 _BOUND = {"vx_mps": 100.0, "vy_mps": 50.0, "side_slip_rad": np.pi, "yaw_rate_radps": 20.0,
           "yaw_rate_target_radps": 20.0, "steer_rad": 1.0, "vx_target_mps": 100.0, "brake_demand": 1.0,
+          "throttle_released": 1.0,
           **{f"wheel_speed_{w}_radps": 1000.0 for w in WHEELS},
           "ax_mps2": 200.0, "ay_mps2": 200.0, "roll_rad": 1.0, "roll_rate_radps": 50.0,
           **{f"torque_{m}_Nm": 5000.0 for m in MOTORS}}
 OBS_HIGH = np.array([_BOUND[n] for n in OBS_NAMES], dtype=np.float32)
 OBS_LOW = -OBS_HIGH
-OBS_LOW[OBSERVATION["vx_mps"]] = OBS_LOW[OBSERVATION["brake_demand"]] = 0.0
+OBS_LOW[OBSERVATION["vx_mps"]] = OBS_LOW[OBSERVATION["brake_demand"]] = OBS_LOW[OBSERVATION["throttle_released"]] = 0.0
 BETA_SCALE = 0.01  # rad
 YAW_SCALE = 0.1  # rad/s
 _FROM_MEAS = np.array([MEASUREMENT[n] if n in MEASUREMENT else -1 for n in OBS_NAMES])

@@ -7,6 +7,8 @@
 2. Sine with dwell: a 0.7 Hz sine of steering-wheel angle whose second peak is held for
    0.5 s, amplitudes 1.5 A, 2 A, ... 6.5 A, first half-cycle to the left
    (counter-clockwise) and to the right (clockwise).
+   The driver releases the throttle at the start of the steer and the car coasts from
+   the test speed (``coast``, the standard; the SIS holds the speed).
 3. Per run: the yaw rate (6 Hz zero-phase Butterworth) at COS + 1.00 s and COS + 1.75 s
    over its first peak after the steering reversal (limits 35 % and 20 %), and the lateral
    displacement at BOS + 1.07 s (at least 1.83 m at amplitudes >= 5 A).
@@ -49,7 +51,11 @@ STANDARD_SERIES_A = tuple(1.5 + 0.5 * k for k in range(11))   # 1.5 A ... 6.5 A
 
 class Options(ManeuverOptions):
     speed_mps: float = Field(default=80.0 / 3.6, gt=0, le=60,
-                             description="test speed, m/s (the standard: 80 km/h = 22.22 m/s)")
+                             description="test speed, m/s (the standard: 80 km/h = 22.22 m/s): held in the slowly "
+                                         "increasing steer; the sine-with-dwell runs start at it")
+    coast: bool = Field(default=True,
+                        description="the sine-with-dwell runs coast from the steer start, throttle released (the "
+                                    "standard); false: the speed unit holds speed_mps through them")
     ay_mps2: float = Field(default=0.3 * G_MPS2, gt=0, le=30,
                            description="lateral acceleration that defines A, m/s^2 (0.3 g)")
     steering_ratio: float | None = Field(
@@ -204,7 +210,8 @@ def _check_steer(amplitude_deg: float, ratio: float, what: str) -> None:
 
 
 def swd_scenario(amplitude_deg: float, direction: float, ratio: float, options: Options) -> Scenario:
-    """The table scenario of one run (road-wheel angles)."""
+    """The table scenario of one run (road-wheel angles): coasting from the steer start
+    (``options.coast``) or holding the speed."""
     t0 = options.onset_s
     t1, t2, t3 = 0.75 * PERIOD_S, 0.75 * PERIOD_S + DWELL_S, PERIOD_S + DWELL_S
     # sample the sine densely; exact break points at the dwell and at the end
@@ -220,7 +227,8 @@ def swd_scenario(amplitude_deg: float, direction: float, ratio: float, options: 
     steer = np.append(steer, 0.0)
     return Scenario(name=f"swd {amplitude_deg:.1f} deg {'left' if direction > 0 else 'right'}",
                     kind="table", times_s=times.tolist(), steer_rad=steer.tolist(),
-                    speed_mps=options.speed_mps, onset_s=t0, duration_s=float(end))
+                    speed_mps=options.speed_mps, onset_s=t0, duration_s=float(end),
+                    coast_from_s=t0 if options.coast else None)
 
 
 def sis_scenario(direction: float, ratio: float, options: Options, sw_end_deg: float) -> Scenario:

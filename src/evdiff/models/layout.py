@@ -135,10 +135,13 @@ DRIVER = Layout("driver command", [
     Row("steer_rad", "rad", "front steer delta"),
     Row("vx_target_mps", "m/s", "speed the speed unit holds"),
     Row("brake_demand", "-", "friction brake demand, 0 (off) to 1 (full)"),
+    Row("throttle_released", "flag", "1 while the driver's foot is off the throttle (a scenario's coast_from_s on): "
+                                     "the speed unit asks no drive torque"),
     Row("driver_time_s", "s", "a closed-loop driver's memory: the time of its last sample (-1: none yet)"),
     Row("driver_index", "-", "a closed-loop driver's memory: where on its path it was (a segment index)"),
 ])
 D_STEER, D_VX_TARGET, D_BRAKE = DRIVER["steer_rad"], DRIVER["vx_target_mps"], DRIVER["brake_demand"]
+D_RELEASED = DRIVER["throttle_released"]
 D_TIME, D_INDEX = DRIVER["driver_time_s"], DRIVER["driver_index"]
 N_DRIVER = DRIVER.size
 
@@ -152,6 +155,7 @@ MEASUREMENT = Layout("measurement", [
     Row("steer_rad", "rad", "front steer delta"),
     Row("vx_target_mps", "m/s", "the driver's target speed"),
     Row("brake_demand", "-", "the driver's friction brake demand, 0 to 1"),
+    Row("throttle_released", "flag", "1 while the driver's foot is off the throttle (coasting), else 0"),
     *per_wheel("wheel_speed_{w}_radps", "rad/s", "wheel spin speed"),
     Row("ax_mps2", "m/s^2", "longitudinal acceleration at the sample instant"),
     Row("ay_mps2", "m/s^2", "lateral acceleration at the sample instant"),
@@ -165,6 +169,7 @@ MEASUREMENT = Layout("measurement", [
 M_T, M_VX, M_VY = MEASUREMENT["t_s"], MEASUREMENT["vx_mps"], MEASUREMENT["vy_mps"]
 M_BETA, M_R, M_DELTA = MEASUREMENT["side_slip_rad"], MEASUREMENT["yaw_rate_radps"], MEASUREMENT["steer_rad"]
 M_VX_TARGET, M_BRAKE = MEASUREMENT["vx_target_mps"], MEASUREMENT["brake_demand"]
+M_RELEASED = MEASUREMENT["throttle_released"]
 M_W1 = MEASUREMENT.wheels("wheel_speed_{w}_radps")
 M_W3, M_W4 = M_W1 + 2, M_W1 + 3
 M_AX, M_AY = MEASUREMENT["ax_mps2"], MEASUREMENT["ay_mps2"]

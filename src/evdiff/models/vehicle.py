@@ -28,9 +28,9 @@ from evdiff._jit import njit
 from evdiff.models.layout import (
     A_AX, A_AY, A_ALPHA, A_DELTA, A_FX, A_FY, A_FZ, A_GAMMA, A_KAPPA, A_MU, A_PDOT, A_RDOT, A_TBRK, A_TDRV,
     A_TQ, A_TRANSFER, AXLE_DIFF, AXLE_NAMES, AXLE_UNDRIVEN, AXLE_WHEEL_MOTORS, C_TM, CAUSE_FLARE,
-    CAUSE_LOCK, CAUSE_NONFINITE, CAUSE_SIDE_SLIP, CAUSE_SPEED, CAUSE_SPIN, CAUSE_STOPPED, D_BRAKE, D_STEER,
+    CAUSE_LOCK, CAUSE_NONFINITE, CAUSE_SIDE_SLIP, CAUSE_SPEED, CAUSE_SPIN, CAUSE_STOPPED, D_BRAKE, D_RELEASED, D_STEER,
     D_VX_TARGET, DIFF_LOCKED, DIFF_LSD, DIFF_NONE, DIFF_OPEN, LIM_KAPPA_FLARE, LIM_KAPPA_LOCK, LIM_TAN_BETA,
-    LIM_VX_FRAC, LIM_YAW, M_AX, M_AY, M_BETA, M_BRAKE, M_DELTA, M_P, M_PHI, M_R, M_T, M_VX, M_VX_TARGET, M_VY,
+    LIM_VX_FRAC, LIM_YAW, M_AX, M_AY, M_BETA, M_BRAKE, M_DELTA, M_P, M_PHI, M_R, M_RELEASED, M_T, M_VX, M_VX_TARGET, M_VY,
     M_TQ, M_W1, MOT_FRONT, MOTORS, N_MOTORS, N_STATE, S_AX, S_AY, S_LOCK, S_P, S_PHI, S_PSI, S_R, S_TB, S_TM, S_VX,
     S_VY, S_W1, S_X, S_Y, STABLE, U_BRAKE, U_C1, U_C2, U_D1, U_D2, U_DELTA, U_S1, U_S2, U_TCMD, V_ACK, V_ARR,
     V_AXDRIVE, V_BMAXF, V_BMAXR, V_BTAU, V_CDF, V_CDR, V_CF, V_CGF, V_CGR, V_CR, V_DF, V_DLOCK, V_DPRE,
@@ -568,7 +568,7 @@ its own."""
 def measure(x, u, aux, drv, t, meas):
     """What the controllers see at a sample: the true states (docs/model.md section 5: no
     estimation error), the accelerations of :func:`outputs` at that very state, and the
-    driver's steer and target speed."""
+    driver's steer, target speed, brake demand and throttle release."""
     meas[M_T] = t
     meas[M_VX] = x[S_VX]
     meas[M_VY] = x[S_VY]
@@ -577,6 +577,7 @@ def measure(x, u, aux, drv, t, meas):
     meas[M_DELTA] = drv[D_STEER]
     meas[M_VX_TARGET] = drv[D_VX_TARGET]
     meas[M_BRAKE] = drv[D_BRAKE]
+    meas[M_RELEASED] = drv[D_RELEASED]
     for i in range(4):
         meas[M_W1 + i] = x[S_W1 + i]
     meas[M_AX] = aux[A_AX]
@@ -592,15 +593,17 @@ def loss_cause(x, aux, lim, drv):
     """First loss-of-stability cause that holds for the state and its outputs (STABLE if
     none): a non-finite state, a speed collapse, a spin, side slip beyond the limit, a
     locked or flared wheel; or CAUSE_STOPPED, the car below the model's valid speed because
-    the driver braked it or asked for rest (target 0)."""
+    the driver braked it, let it coast (throttle released) or asked for rest (target 0).
+    While the driver brakes or coasts, falling below the speed fraction of the target is
+    what the driver meant, not a collapse."""
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
             return CAUSE_NONFINITE
     vx, vx_target = x[S_VX], drv[D_VX_TARGET]
-    braking = drv[D_BRAKE] > 0.0
+    braking = drv[D_BRAKE] > 0.0 or drv[D_RELEASED] != 0.0  # braking or coasting: meant to slow
     if vx < V_MIN_VALID and (vx_target == 0.0 or braking):
         return CAUSE_STOPPED  # the driver brought it to rest: the end of the run, not a loss
-    if vx < V_MIN_VALID or (vx < lim[LIM_VX_FRAC] * vx_target and not braking):  # braking is meant to slow it
+    if vx < V_MIN_VALID or (vx < lim[LIM_VX_FRAC] * vx_target and not braking):  # slowing is what it meant
         return CAUSE_SPEED
     if abs(x[S_R]) > lim[LIM_YAW]:
         return CAUSE_SPIN

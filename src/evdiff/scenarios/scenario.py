@@ -1,6 +1,7 @@
 """Scenarios: what the driver does. A scenario is data (YAML or Python): the steering
 input, the target speed held by the speed unit (throttle fixed), the initial straight
-running and the duration, and the window the paper's error metrics (E34-E36) use.
+running and the duration, and the window the paper's error metrics (E34-E36) use; and,
+optionally, when the driver lifts off the throttle to coast (``coast_from_s``).
 
 Steering kinds:
 
@@ -108,6 +109,11 @@ class Scenario(BaseModel):
     steer_rad: list[Finite] | None = Field(default=None, max_length=100_000)
     speed_profile: SpeedProfile | None = Field(default=None, description="target speed over time (default: speed_mps)")
     brake_profile: BrakeProfile | None = Field(default=None, description="friction brake demand over time (default: none)")
+    coast_from_s: float | None = Field(
+        default=None, ge=0, le=MAX_DURATION_S,
+        description="from this time the driver's foot is off the throttle: the speed unit asks no drive torque "
+                    "(torque vectoring's torque difference stays) and losing speed is not a speed collapse; "
+                    "None: the speed is held throughout")
     driver: str = Field(default="open-loop", description="who carries the scenario out (evdiff.drivers)")
     driver_settings: dict[str, Any] = Field(
         default_factory=dict, description="the driver's own settings (a path-following driver's path, preview time, ...)")
@@ -128,6 +134,9 @@ class Scenario(BaseModel):
         elif self.times_s is not None or self.steer_rad is not None:
             raise ValueError("times_s/steer_rad belong to a 'table' scenario only")
         module = driver_module(self.driver)  # a driver that exists
+        if self.coast_from_s is not None and not getattr(module, "COASTS", False):
+            raise ValueError(f"coast_from_s: driver '{self.driver}' cannot release the throttle; "
+                             "remove coast_from_s or use a driver that coasts (open-loop, path-following)")
         check = getattr(module, "check_settings", None)
         if check is not None:
             object.__setattr__(self, "driver_settings", check(self))
