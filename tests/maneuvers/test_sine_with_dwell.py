@@ -1,6 +1,6 @@
 """Sine with dwell: the evaluation on synthetic signals with known answers, the steering
 profile's shape, the amplitude series, a few short real runs (stable car, mirror symmetry,
-A against the linear model) and the refusals."""
+A against the linear model, coasting from the steer start) and the refusals."""
 
 import math
 
@@ -12,6 +12,7 @@ from evdiff.maneuvers import run_maneuver
 from evdiff.maneuvers import sine_with_dwell as swd
 from evdiff.models.linear import LinearModel
 from evdiff.parameters.vehicle import load_vehicle
+from evdiff.simulation import Simulation
 
 DT = 0.001
 
@@ -171,6 +172,32 @@ def test_mirror_symmetry_left_and_right_first():
     assert right["lateral_displacement_m"] == pytest.approx(left["lateral_displacement_m"], rel=1e-4)
     assert right["peak_yaw_rate_radps"] == pytest.approx(-left["peak_yaw_rate_radps"], rel=1e-4)
     assert [s["A_deg"] for s in res.values["sis"]] == [res.values["A_deg"]] * 2
+
+
+def test_runs_coast_from_the_steer_start_unless_told_not_to():
+    """The standard's sine with dwell coasts: from the steer start (``onset_s``) equal
+    torque asks no drive torque and the car loses at least what its rolling resistance
+    takes on a straight (a m g / (R (m + sum J / R^2)) = 0.1235 m/s^2; the turn's tyre
+    scrub adds to it), while before the steer it held the test speed. ``coast=False``
+    holds the speed through the run (the speed unit's drive on, the speed back near 80
+    km/h at the end). The SIS is not a sine-with-dwell run and holds its speed."""
+    car = load_vehicle("fsae-ev")
+    ends = {}
+    for coast in (True, False):
+        opts = swd.Options(coast=coast)
+        sc = swd.swd_scenario(6.0, 1.0, 5.0, opts)
+        assert sc.coast_from_s == (opts.onset_s if coast else None)
+        sol = Simulation(car, "equal-torque", sc).solve()
+        assert sol.stable
+        t, on = sol.t, sol.t >= opts.onset_s
+        cmd = np.abs(sol["torque_cmd_rr_Nm"]) + np.abs(sol["torque_cmd_rl_Nm"])
+        assert np.all(cmd[~on] > 0.0)
+        assert np.all(cmd[on] == 0.0) if coast else np.all(cmd[on] > 0.0)
+        ends[coast] = (sol["vx_mps"][-1], t[-1] - opts.onset_s)
+    (v_coast, coasted_s), (v_held, _) = ends[True], ends[False]
+    assert v_coast < opts.speed_mps - 0.1235 * coasted_s
+    assert v_held == pytest.approx(opts.speed_mps, abs=0.05)
+    assert swd.sis_scenario(1.0, 5.0, swd.Options(), 20.0).coast_from_s is None
 
 
 def test_road_wheel_bound_is_refused():
