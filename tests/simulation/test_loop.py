@@ -83,7 +83,7 @@ def test_measurement_is_taken_from_the_state_at_the_sample_instant(fsae):
     for k in range(0, len(seen), 37):
         x, u = states[k].copy(), inputs[k].copy()
         drv = L.DRIVER.pack({"steer_rad": u[L.U_DELTA], "vx_target_mps": 15.0, "brake_demand": u[L.U_BRAKE],
-                             "driver_time_s": -1.0, "driver_index": 0.0})
+                             "throttle_released": 0.0, "driver_time_s": -1.0, "driver_index": 0.0})
         V.apply_driver(u, vp, drv)  # the held steer's cosines, which the log leaves out
         rhs(x, u, vp, tp, sim.rp, dx, aux)  # a fresh evaluation of the state of sample k
         assert seen[k]["t_s"] == sol.t[k]
