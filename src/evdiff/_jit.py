@@ -224,7 +224,7 @@ def compile_notice(dispatcher, what: str):
         yield
         return
     timer = threading.Timer(NOTICE_AFTER_S, _log.info,
-                            ("evdiff: compiling %s (first use, ~20-60 s; cached afterwards in %s)", what, CACHE_DIR))
+                            ("compiling %s (first use, ~20-60 s; cached afterwards in %s)", what, CACHE_DIR))
     timer.daemon = True
     timer.start()
     try:

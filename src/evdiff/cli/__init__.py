@@ -18,7 +18,7 @@ app = typer.Typer(
 
 # Modules that define sub-commands with @app.command(). A module that is not there yet
 # (a partial checkout) is skipped rather than breaking every other command.
-_COMMAND_MODULES = ("tyre", "linear", "run", "reproduce", "sweep", "maneuver", "calibrate")
+_COMMAND_MODULES = ("tyre", "linear", "run", "reproduce", "sweep", "maneuver", "calibrate", "compile")
 
 
 def _register() -> None:

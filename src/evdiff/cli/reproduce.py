@@ -80,6 +80,9 @@ def reproduce(
         None, "--vehicle", help="preset name or path to a vehicle YAML file; repeat it or give a comma list to "
         "run several cars side by side (default: the paper's cars, evdiff.experiments.paper.PAPER_CARS)"),
     no_sensitivity: bool = typer.Option(False, "--no-sensitivity", help="skip the sensitivity study"),
+    workers: Optional[int] = typer.Option(
+        None, "--workers", min=1, help="processes that compile the closed loops not yet cached, at once, before "
+        "the runs (default: the cores)"),
 ) -> None:
     """Reproduce the paper: four tests x three methods on each car, Table 2 beside the
     paper's, Figures 6-19, the claims of its section 6 with verdicts (on each car and on
@@ -102,6 +105,7 @@ def reproduce(
             def progress(message: str) -> None:
                 bar.update(task, advance=1, description=message[:60])
 
-            result = run_reproduce(out, vehicle, sensitivity=not no_sensitivity, progress=progress)
+            result = run_reproduce(out, vehicle, sensitivity=not no_sensitivity, progress=progress,
+                                   workers=workers)
             bar.update(task, description="done")
     _summary(console, result)

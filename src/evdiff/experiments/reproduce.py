@@ -47,7 +47,7 @@ from evdiff.experiments import sensitivity as S
 from evdiff.experiments import window as W
 from evdiff.experiments.paper import CONTROLLERS, PAPER_CARS, SCENARIOS
 from evdiff.experiments.runs import (
-    Progress, estimated_runs, records, run_matrix, runs_frame, table2_frame,
+    ESTIMATED, Progress, estimated_runs, records, run_matrix, runs_frame, table2_frame,
 )
 
 
@@ -135,6 +135,36 @@ def count_steps(sensitivity: bool, n_vehicles: int = 1) -> int:
     return n * n_vehicles + 1
 
 
+def study_cars(car, sensitivity: bool) -> list:
+    """Every variant of ``car`` the study runs its matrix on: the car, and with
+    ``sensitivity`` each point of the sensitivity grid and of the grip window (as
+    :func:`~evdiff.experiments.sensitivity.run_sensitivity` and
+    :func:`~evdiff.experiments.window.run_window` make them)."""
+    cars = [car]
+    if sensitivity:
+        cars += [car.replace(**p.changes(car)) for p in S.grid(car)]
+        cars += [car.replace(**{"tyre.road_friction_scale": mu}) for mu in W.grip_values(car)]
+    return cars
+
+
+def combos(cars, sensitivity: bool = True) -> list:
+    """The (vehicle, controller, scenario, sensors, estimator) combinations
+    (:class:`evdiff.simulation.Combo`) :func:`reproduce` runs for ``cars`` (what
+    :func:`resolve_vehicles` gives): the matrix of every :func:`study_cars` variant, then
+    the estimated runs (:data:`~evdiff.experiments.runs.ESTIMATED`). Many build the same
+    closed loop; :func:`evdiff.simulation.precompile` compiles each loop once."""
+    from evdiff.scenarios import load_scenario
+    from evdiff.simulation import Combo
+
+    scenarios = [load_scenario(sc) for sc in SCENARIOS]
+    controller, sensors, estimator = ESTIMATED
+    out = []
+    for _, car, _ in cars:
+        out += [Combo(v, c, sc) for v in study_cars(car, sensitivity) for sc in scenarios for c in CONTROLLERS]
+        out += [Combo(car, controller, sc, sensors, estimator) for sc in scenarios]
+    return out
+
+
 def _vehicle_dump(car, car_path) -> str:
     import yaml
 
@@ -178,18 +208,23 @@ def _run_car(label, car, car_path, out: Path, sensitivity: bool, progress) -> Ca
 
 
 def reproduce(out="results", vehicles=None, *, sensitivity: bool = True,
-              progress: Progress | None = None) -> ReproduceResult:
+              progress: Progress | None = None, workers: int | None = None) -> ReproduceResult:
     """Run the paper's four tests with the three methods on each of ``vehicles`` (preset
     names, YAML paths or Vehicles; one or a sequence; default :data:`PAPER_CARS`), evaluate
     the claims on each car and on the paper's own Table 2, run the sensitivity study (unless
-    ``sensitivity`` is False), and write the tables, the figures and REPORT.md into ``out``."""
+    ``sensitivity`` is False), and write the tables, the figures and REPORT.md into ``out``.
+    First the closed loops of all its runs (:func:`combos`) not yet in the cache are
+    compiled, in ``workers`` processes at once (default: the cores;
+    :func:`evdiff.simulation.precompile`)."""
     from evdiff._outdir import check_output_folder
+    from evdiff.simulation import precompile
 
     import pandas as pd
 
     t_start = time.perf_counter()
     out = check_output_folder(out)
     cars = resolve_vehicles(vehicles)
+    precompile(combos(cars, sensitivity), workers=workers)
     out.mkdir(parents=True, exist_ok=True)
     results = [_run_car(label, car, path, out, sensitivity, progress) for label, car, path in cars]
 
