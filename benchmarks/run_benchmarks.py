@@ -30,7 +30,9 @@ What is measured:
    2 worker processes, a Dask LocalCluster of 2 workers on 127.0.0.1. Targets:
    2 proc / 1 proc >= 1.6, Dask / 2 proc >= 0.75.
 6. Cold start: a new process with an empty cache (fresh XDG_CACHE_HOME, no NUMBA_CACHE_DIR),
-   to the end of its first 15 s run: everything compiles. Target <= 5 s.
+   to the end of its first 15 s run: everything compiles; and the install route, ``evdiff
+   compile`` in a fresh cache (timed), then the same process (timed). Target <= 5 s (the
+   first run after the install step). ``--only cold`` runs just this part.
 7. Peak memory (the process's own high-water mark, VmHWM) of a process running one 1 h run at 1 kHz, for log_every 1, 10,
    100. Target well under 1 GiB.
 """
@@ -257,15 +259,50 @@ def bench_cold_start(repeats: int) -> dict:
 
 
 def bench_cold_compile() -> dict:
-    """A new process with an empty cache (a fresh clone's first run): everything compiles.
-    Run in a fresh XDG_CACHE_HOME without NUMBA_CACHE_DIR, as a new user's first run is."""
+    """A fresh clone's first run, two ways, each in a fresh XDG_CACHE_HOME without
+    NUMBA_CACHE_DIR, as a new user's is: the CHILD on an empty cache (everything compiles),
+    and the install route: ``evdiff compile`` (the README's install step, timed), then the
+    CHILD (timed: the first run on a fresh clone after installing)."""
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = {}
     with tempfile.TemporaryDirectory(prefix="evdiff-cold-") as tmp:
-        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
         env["XDG_CACHE_HOME"] = tmp
         t0 = time.perf_counter()
         res = subprocess.run([sys.executable, "-c", CHILD], capture_output=True, text=True, check=True, env=env)
-        wall = time.perf_counter() - t0
-    return {"wall_s": wall, "in_process_s": float(res.stdout.split()[0])}
+        out.update(wall_s=time.perf_counter() - t0, in_process_s=float(res.stdout.split()[0]))
+    with tempfile.TemporaryDirectory(prefix="evdiff-install-") as tmp:
+        env["XDG_CACHE_HOME"] = tmp
+        t0 = time.perf_counter()
+        res = subprocess.run([sys.executable, "-m", "evdiff", "compile"], capture_output=True, text=True, check=True,
+                             env=env)
+        out.update(compile_s=time.perf_counter() - t0, compile_line=res.stdout.strip().splitlines()[-1])
+        t0 = time.perf_counter()
+        res = subprocess.run([sys.executable, "-c", CHILD], capture_output=True, text=True, check=True, env=env)
+        out.update(installed_wall_s=time.perf_counter() - t0, installed_in_process_s=float(res.stdout.split()[0]))
+    return out
+
+
+def cold_compile_section(cc: dict) -> list[str]:
+    """Section 6 of RESULTS.md from :func:`bench_cold_compile`'s figures."""
+    return [
+        "## 6. Cold start: a fresh clone's first run, with and without the install step",
+        "",
+        "The same child as in 4, each in a fresh `XDG_CACHE_HOME` with no `NUMBA_CACHE_DIR`. Empty cache: every "
+        "kernel and the closed loop compile in the child. Install route: `evdiff compile` first (the README's "
+        "install step: the closed loops of `evdiff reproduce` and the README's first commands, in parallel over "
+        "the cores), then the child, which loads them. One sample each (they are long, and the machine is shared: "
+        "read them with the load above).",
+        "",
+        "| route | wall (s) | in-process part (s) | target <= 5 s |",
+        "|---|---|---|---|",
+        f"| empty cache, first run | {cc['wall_s']:.1f} | {cc['in_process_s']:.1f} | {verdict(cc['wall_s'] <= 5.0)} |",
+        f"| `evdiff compile` (install step) | {cc['compile_s']:.1f} | | |",
+        f"| first run after `evdiff compile` | {cc['installed_wall_s']:.2f} | {cc['installed_in_process_s']:.2f} | "
+        f"{verdict(cc['installed_wall_s'] <= 5.0)} |",
+        "",
+        f"`evdiff compile` said: {cc['compile_line']}",
+        "",
+    ]
 
 
 # -- 7. peak memory of a 1 h run ---------------------------------------------------------------
@@ -488,16 +525,7 @@ def report(res: dict, args) -> str:
         add(f"| Dask LocalCluster (2) / 2 processes | {rd:.2f} | >= 0.75 | {verdict(rd >= 0.75)} |")
     add("")
     if "cold_compile" in res:
-        cc = res["cold_compile"]
-        add("## 6. Cold start: a new process with an empty cache (a fresh clone's first run)")
-        add("")
-        add("The same child as in 4, with a fresh `XDG_CACHE_HOME` and no `NUMBA_CACHE_DIR`: every kernel and the "
-            "closed loop compile. One sample (it is long, and the machine is shared: read it with the load above).")
-        add("")
-        add("| wall (s) | in-process part (s) | target <= 5 s |")
-        add("|---|---|---|")
-        add(f"| {cc['wall_s']:.1f} | {cc['in_process_s']:.1f} | {verdict(cc['wall_s'] <= 5.0)} |")
-        add("")
+        lines += cold_compile_section(res["cold_compile"])
     if "memory" in res:
         add("## 7. Peak memory of a 1 h run (3.6 million samples at 1 kHz)")
         add("")
@@ -526,6 +554,11 @@ def report(res: dict, args) -> str:
     add(f"| 2 proc / 1 proc >= 1.6 | {r21:.2f} | {verdict(r21 >= 1.6)} |")
     if "dask2" in sw:
         add(f"| Dask / 2 proc >= 0.75 | {rd:.2f} | {verdict(rd >= 0.75)} |")
+    if "cold_compile" in res:
+        cc = res["cold_compile"]
+        add(f"| fresh clone's first run after `evdiff compile` <= 5 s | {cc['installed_wall_s']:.2f} s "
+            f"(compile step {cc['compile_s']:.0f} s; empty cache {cc['wall_s']:.0f} s) | "
+            f"{verdict(cc['installed_wall_s'] <= 5)} |")
     add("")
     return "\n".join(lines) + "\n"
 
@@ -536,9 +569,22 @@ def main(argv=None) -> int:
     ap.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster")
     ap.add_argument("--no-cold-compile", action="store_true",
                     help="skip 6, the first run with an empty cache (20-60 s of compiling)")
-    ap.add_argument("--out", type=Path, default=HERE / "RESULTS.md", help="where to write the markdown report")
+    ap.add_argument("--out", type=Path, default=None, help="where to write the markdown report (default "
+                    "benchmarks/RESULTS.md; with --only, nothing is written unless given)")
+    ap.add_argument("--only", choices=["cold"], help="run one part and print its section: 'cold', 6 (the empty "
+                    "cache and the install route, ~2-4 min)")
     args = ap.parse_args(argv)
     raw_args = sys.argv[1:] if argv is None else list(argv)
+    if args.only == "cold":
+        load = " ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "n/a"
+        print(f"6 cold start: empty cache and the install route (load {load}) ...", flush=True)
+        text = "\n".join(cold_compile_section(bench_cold_compile()))
+        print(text)
+        if args.out is not None:
+            args.out.write_text(text)
+        return 0
+    if args.out is None:
+        args.out = HERE / "RESULTS.md"
 
     t0 = time.perf_counter()
     repeats = 7 if args.quick else 21

@@ -24,10 +24,11 @@ worker starts, the cache's index of each loop is read (no compile, no load, a fe
 loop): when every combination is there, no pool is started at all.
 
 Workers are new interpreters (``python -c``, not ``multiprocessing``: no state of this
-process, and no main module imported again, so a script needs no ``__main__`` guard),
-each given a contiguous share of the combinations, which it compiles one after the other:
-the later ones of a share reuse what the first compiled (numba's typing of the shared
-tyre and vehicle kernels), so a loop after the first in a process costs a fraction of it.
+process, and no main module imported again, so a script needs no ``__main__`` guard).
+Most of a first compile is the kernels every loop shares (the tyre, the vehicle model),
+which numba compiles on their own and caches; so the first worker starts alone, and the
+others start once its first loop is done and load those kernels from the cache
+(:func:`_run_pool` has the measured times).
 """
 
 from __future__ import annotations
@@ -185,15 +186,22 @@ def _compile_one(combo: Combo) -> tuple[bool, float]:
 
 
 def _worker_main() -> None:
-    """A worker process: compile the pickled list of ``(index, Combo)`` on stdin, one after
-    the other (the later ones reuse what the first compiled of the shared kernels), and
-    print one JSON line per combination: its index and the outcome or the error."""
+    """A worker process: compile the combinations the parent sends on stdin, one at a time
+    (a length-prefixed pickle of ``(index, Combo)``; None ends it), printing one JSON line
+    per combination: its index and the outcome, or the error."""
     import json
     import pickle
     import sys
 
-    items = pickle.loads(sys.stdin.buffer.read())
-    for i, combo in items:
+    stdin = sys.stdin.buffer
+    while True:
+        head = stdin.read(8)
+        if len(head) < 8:
+            return
+        item = pickle.loads(stdin.read(int.from_bytes(head, "little")))
+        if item is None:
+            return
+        i, combo = item
         try:
             compiled, seconds = _compile_one(combo)
             line = {"i": i, "compiled": compiled, "seconds": seconds}
@@ -241,7 +249,6 @@ def precompile(combos: Iterable[Combo], workers: int | None = None,
         n = min(int(workers) if workers else default_workers(), len(todo))
         if n < 1:
             raise EvdiffInputError(f"workers: must be >= 1, got {workers!r}")
-        result.workers = n
         _log.info("compiling %d closed loop%s in %d process%s (first use; cached afterwards in %s)",
                   len(todo), "" if len(todo) == 1 else "s", n, "" if n == 1 else "es", _jit.CACHE_DIR)
         _run_pool(list(todo.values()), n, result, progress)
@@ -249,59 +256,83 @@ def precompile(combos: Iterable[Combo], workers: int | None = None,
     return result
 
 
-def _chunks(items: list, n: int) -> list:
-    """``items`` in ``n`` contiguous runs of near-equal length (neighbours, often of one car,
-    share a worker and the kernels it has compiled already)."""
-    size, extra = divmod(len(items), n)
-    out, i = [], 0
-    for k in range(n):
-        j = i + size + (1 if k < extra else 0)
-        out.append(items[i:j])
-        i = j
-    return [c for c in out if c]
+class _Worker:
+    """One worker process (``python -c``), fed one combination at a time."""
+
+    def __init__(self, wid: int, env: dict, lines):
+        import subprocess
+        import sys
+        import tempfile
+        import threading
+
+        code = "from evdiff.simulation.precompile import _worker_main; _worker_main()"
+        self.err = tempfile.TemporaryFile(mode="w+")
+        self.proc = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=self.err, env=env)
+        self.busy = None  # the index it is compiling
+
+        def read():
+            for raw in self.proc.stdout:
+                lines.put((wid, raw))
+            lines.put((wid, None))  # it ended
+
+        threading.Thread(target=read, daemon=True).start()
+
+    def send(self, item) -> None:
+        import pickle
+
+        data = pickle.dumps(item)
+        self.busy = None if item is None else item[0]
+        self.proc.stdin.write(len(data).to_bytes(8, "little") + data)
+        self.proc.stdin.flush()
+        if item is None:
+            self.proc.stdin.close()
+
+    def stderr_tail(self) -> str:
+        self.err.seek(0)
+        return " ".join(self.err.read().strip().splitlines()[-3:])[-400:]
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait()
+        self.err.close()
 
 
 def _run_pool(combos: list, workers: int, result: PrecompileResult, progress) -> None:
-    """Compile ``combos`` in ``workers`` new interpreters (``python -c``: no main module to
-    import again, so a script needs no ``__main__`` guard), each a contiguous share."""
+    """Compile ``combos`` in up to ``workers`` new interpreters (``python -c``: no main
+    module to import again, so a script needs no ``__main__`` guard). The first worker
+    starts alone: its first loop compiles (and caches) the kernels every loop shares, the
+    tyre and the vehicle model, most of a first compile; the others start when it is done
+    and load those from the cache, and each worker is given the next combination as it
+    finishes one (measured on the reproduce's four loops, 2 cores: the first 22 s, each
+    further one 5-8 s in the same process, ~8-12 s in a new one)."""
     import json
-    import pickle
     import queue
-    import subprocess
-    import sys
-    import tempfile
-    import threading
+    from collections import deque
     from pathlib import Path
 
     env = dict(os.environ)
     src = str(Path(__file__).resolve().parents[2])  # the folder holding this evdiff
     env["PYTHONPATH"] = src + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-    code = "from evdiff.simulation.precompile import _worker_main; _worker_main()"
     lines: queue.Queue = queue.Queue()
-    procs = []
+    items = deque(enumerate(combos))
+    pool = [_Worker(0, env, lines)]
     try:
-        for share in _chunks(list(enumerate(combos)), workers):
-            err = tempfile.TemporaryFile(mode="w+")
-            p = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                 stderr=err, env=env, text=False)
-            procs.append((p, err, {i for i, _ in share}))
-            p.stdin.write(pickle.dumps(share))
-            p.stdin.close()
-
-            def read(p=p):
-                for raw in p.stdout:
-                    lines.put(json.loads(raw))
-                lines.put(None)  # this worker is done
-
-            threading.Thread(target=read, daemon=True).start()
-        done, running = set(), len(procs)
-        while running:
-            line = lines.get()
-            if line is None:
-                running -= 1
+        pool[0].send(items.popleft())
+        while any(w.busy is not None for w in pool):
+            wid, raw = lines.get()
+            w = pool[wid]
+            if raw is None:
+                if w.busy is not None:  # it died (a crash, the out-of-memory killer) before reporting
+                    w.proc.wait()
+                    tail = w.stderr_tail()
+                    raise PrecompileError(f"precompile {combos[w.busy].describe()}: its worker process ended with "
+                                          f"exit code {w.proc.returncode}{': ' + tail if tail else ''}")
                 continue
+            line = json.loads(raw)
             combo = combos[line["i"]]
-            done.add(line["i"])
+            w.busy = None
             if "error" in line:
                 kind = EvdiffInputError if line["input"] else PrecompileError
                 raise kind(f"precompile {combo.describe()}: {line['error']}")
@@ -310,17 +341,16 @@ def _run_pool(combos: list, workers: int, result: PrecompileResult, progress) ->
             if progress is not None:
                 progress(f"{'compiled' if line['compiled'] else 'cached'}: {combo.describe()} "
                          f"({line['seconds']:.1f} s)")
-        for p, err, mine in procs:
-            p.wait()
-            lost = sorted(mine - done)
-            if lost:  # the worker died (a crash, the out-of-memory killer) before reporting these
-                err.seek(0)
-                tail = " ".join(err.read().strip().splitlines()[-3:])[-400:]
-                raise PrecompileError(f"precompile {combos[lost[0]].describe()}: its worker process ended with "
-                                      f"exit code {p.returncode}{': ' + tail if tail else ''}")
+            while len(pool) < min(workers, len(items) + 1):  # the shared kernels are cached now
+                pool.append(_Worker(len(pool), env, lines))
+            for idle in pool:
+                if idle.busy is None and items and idle.proc.stdin and not idle.proc.stdin.closed:
+                    idle.send(items.popleft())
+        for w in pool:
+            if not w.proc.stdin.closed:
+                w.send(None)
+            w.proc.wait()
+        result.workers = len(pool)
     finally:
-        for p, err, _ in procs:  # after a failure the others' compiles are not waited for
-            if p.poll() is None:
-                p.kill()
-                p.wait()
-            err.close()
+        for w in pool:  # after a failure the others' compiles are not waited for
+            w.close()
