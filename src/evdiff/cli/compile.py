@@ -83,8 +83,18 @@ def compile_(
         todo = default_combos()
         if extra_cars or extra_ctrls:
             todo += [Combo(v, c, "step-0.1") for v in extra_cars or ["fsae-ev"] for c in extra_ctrls or CONTROLLERS]
+        skipped = []
         if all_:
-            todo += [Combo(v, c, "step-0.1") for v in preset_names() for c in _compiled_controllers()]
+            from evdiff.errors import EvdiffInputError
+            from evdiff.simulation.precompile import simulation
+
+            for combo in (Combo(v, c, "step-0.1") for v in preset_names() for c in _compiled_controllers()):
+                try:
+                    simulation(combo)  # a controller refuses a layout it cannot drive (ackermann on one axle motor)
+                except EvdiffInputError:
+                    skipped.append(combo.describe())
+                    continue
+                todo.append(combo)
         err = Console(stderr=True)
         try:
             with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -98,5 +108,7 @@ def compile_(
         except PrecompileError as exc:
             typer.echo(f"error: {exc}", err=True)
             raise typer.Exit(code=1) from None
+    if skipped:
+        typer.echo(f"--all: skipped {len(skipped)} a controller cannot drive ({', '.join(skipped)})", err=True)
     typer.echo(f"{result.loops} closed loops ready ({len(set(result.compiled))} compiled now, the others cached) "
                f"in {result.wall_time_s:.1f} s; cache: {result.cache_dir}")
