@@ -92,6 +92,7 @@ def reproduce(
 
     from evdiff._outdir import check_output_folder
     from evdiff.experiments.reproduce import count_steps, reproduce as run_reproduce, resolve_vehicles
+    from evdiff.simulation import PrecompileError
 
     console = Console()
     with input_errors():
@@ -105,7 +106,11 @@ def reproduce(
             def progress(message: str) -> None:
                 bar.update(task, advance=1, description=message[:60])
 
-            result = run_reproduce(out, vehicle, sensitivity=not no_sensitivity, progress=progress,
-                                   workers=workers)
+            try:
+                result = run_reproduce(out, vehicle, sensitivity=not no_sensitivity, progress=progress,
+                                       workers=workers)
+            except PrecompileError as exc:  # a worker compiling ahead of the runs failed: one line
+                typer.echo(f"error: {exc}", err=True)
+                raise typer.Exit(code=1) from None
             bar.update(task, description="done")
     _summary(console, result)
