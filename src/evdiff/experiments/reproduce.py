@@ -142,8 +142,8 @@ def study_cars(car, sensitivity: bool) -> list:
     :func:`~evdiff.experiments.window.run_window` make them)."""
     cars = [car]
     if sensitivity:
-        cars += [car.replace(**p.changes(car)) for p in S.grid(car)]
-        cars += [car.replace(**{"tyre.road_friction_scale": mu}) for mu in W.grip_values(car)]
+        cars += [p.car(car) for p in S.grid(car)]
+        cars += [W.grip_car(car, mu) for mu in W.grip_values(car)]
     return cars
 
 

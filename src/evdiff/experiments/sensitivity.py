@@ -71,6 +71,10 @@ class GridPoint:
             out["tyre.scaling.LKY"] = self.lky * vehicle.magic_formula().coefficient("LKY")
         return out
 
+    def car(self, vehicle):
+        """``vehicle`` made this point."""
+        return vehicle.replace(**self.changes(vehicle))
+
 
 def grid(vehicle=None) -> list[GridPoint]:
     """The points of the study. The LKY point sits at ``vehicle``'s own grip and stiffness
@@ -158,7 +162,6 @@ def run_sensitivity(vehicle, progress=None, reuse: dict | None = None) -> Sensit
                 for _ in range(len(SCENARIOS) * len(CONTROLLERS)):
                     progress(f"sensitivity {p.label}: as run")
         else:
-            car = vehicle.replace(**p.changes(vehicle))
-            runs[p.label] = run_matrix(car, progress, label=f"sensitivity {p.label}: ")
+            runs[p.label] = run_matrix(p.car(vehicle), progress, label=f"sensitivity {p.label}: ")
         results[p.label] = C.evaluate(records(runs[p.label]))
     return SensitivityResult(points, runs, results, own)

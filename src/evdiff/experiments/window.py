@@ -103,6 +103,11 @@ def grip_values(vehicle) -> list[float]:
     return [mu0 if s == 0.0 else round(mu0 * (1.0 + s), 4) for s in GRIP_STEPS]
 
 
+def grip_car(vehicle, mu: float):
+    """``vehicle`` on a road of grip ``mu`` (its road_friction_scale): one point of the scan."""
+    return vehicle.replace(**{"tyre.road_friction_scale": mu})
+
+
 def point_count() -> int:
     return len(GRIP_STEPS)
 
@@ -120,7 +125,7 @@ def run_window(vehicle, progress=None, reuse: dict | None = None) -> WindowResul
                 for _ in range(len(SCENARIOS) * len(CONTROLLERS)):
                     progress(f"grip window {mu:g}: as run")
         else:
-            runs = run_matrix(vehicle.replace(**{"tyre.road_friction_scale": mu}), progress,
+            runs = run_matrix(grip_car(vehicle, mu), progress,
                               label=f"grip window {mu:g}: ")
         recs = records(runs)
         claims = C.evaluate(recs)
