@@ -106,7 +106,8 @@ def sweep(
                                                       "spec's, else automatic).")] = None,
     batch_size: Annotated[Optional[int], typer.Option("--batch-size", min=1, help="Runs of one (car, driver, "
                                                       "controller) combination a chunk runs back to back in one "
-                                                      "compiled call (default 16; 1: one by one). Results are "
+                                                      "compiled call (default 1: one by one, measured the "
+                                                      "fastest on one core; docs/sweeps.md). Results are "
                                                       "the same either way.")] = None,
     no_progress: NoProgressOpt = False,
     as_json: JsonOpt = False,

@@ -34,10 +34,15 @@ from evdiff.simulation.loop import Workspace, run_batch
 from evdiff.simulation.simulation import Simulation
 from evdiff.solution import Solution
 
-DEFAULT_BATCH_SIZE = 16
-"""Runs per compiled call, by default (chosen: what a batch saves is per run, so it is all
-there from a few runs on (benchmarks/sweep_batch.py); a bigger batch only holds a bigger
-log buffer, ~45 MiB for 16 runs of 6 s at 1 kHz)."""
+DEFAULT_BATCH_SIZE = 1
+"""Runs per compiled call, by default: one, each run alone (chosen from measurement, not
+from the design: on the quiet 2-core machine one worker made 168.7 runs/s one by one
+against 161.3 in batches of 4 and 153.3 in batches of 16, best of 4 alternating rounds,
+and 167.9 / 155.5 / 149.5 / 145.1 at 1 / 8 / 32 / 64 in benchmarks/RESULTS.md; the earlier
+gains of 1.05-1.8x were measured at load 8-10, where the spread was as large as the effect.
+A batch interleaves its runs sample by sample, so their states and logs (~45 MiB for 16
+runs of 6 s) compete for the caches, and without vectorised transcendentals there is no
+arithmetic to share. ``batch_size`` > 1 stays available and gives the same rows.)"""
 
 MAX_BATCH_LOG_BYTES = 256 << 20
 """Largest log memory of one batch (chosen, 256 MiB: a sweep worker on a 2-core machine
