@@ -159,3 +159,18 @@ def test_a_sweep_runs_its_controllers_on_the_spec_sensors_and_estimator(tiny_spe
     assert row["e_beta"] == direct["e_beta"]
     # a run on other sensing is another run: its id differs, so a resumed sweep does not skip it
     assert Sweep(tiny_spec()).runs[0]["run_id"] != Sweep(spec).runs[0]["run_id"]
+
+
+def test_pool_workers_run_blas_on_one_thread(executor):
+    """Each process-pool worker limits its BLAS to one thread: the metrics' dot products of
+    a long run's log would otherwise spread over every core in every worker and the
+    workers fight for the cores (2 workers made a third of one worker's runs/s)."""
+    from threadpoolctl import threadpool_info
+
+    results = dict(executor.run_tasks(threadpool_info, {k: () for k in range(4)}))
+    assert len(results) == 4
+    for info in results.values():
+        assert not isinstance(info, BaseException), info
+        blas = [lib for lib in info if lib["user_api"] == "blas"]
+        assert blas, info  # numpy's BLAS is loaded in a worker that has run evdiff
+        assert all(lib["num_threads"] == 1 for lib in blas), blas

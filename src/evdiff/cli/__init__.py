@@ -79,6 +79,10 @@ def _show_progress_lines() -> None:
 
 
 def main() -> None:
-    """Entry point of the console script."""
+    """Entry point of the console script: evdiff's own process takes one BLAS thread, as
+    its sweep workers do (evdiff.sweeps.executors.one_blas_thread has why)."""
+    from evdiff.sweeps.executors import one_blas_thread
+
     _show_progress_lines()
+    one_blas_thread()
     app()

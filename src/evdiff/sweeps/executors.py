@@ -80,9 +80,29 @@ def _watch_parent(sweep_pid: int, parent_pid: int) -> None:
             os._exit(1)
 
 
+def one_blas_thread() -> None:
+    """Limit this process's BLAS (and OpenMP) libraries to one thread (threadpoolctl).
+
+    Why. The metrics reduce a run's log with ``@`` (numpy's dot, i.e. BLAS ddot), and the
+    OpenBLAS bundled with numpy splits a dot of more than 10 000 elements (a run longer than
+    10 s at 1 kHz) over every core, then keeps its threads spinning. In a pool of one worker
+    per core each worker's threads fought the other workers for the cores: measured
+    2026-12-15 on 2 cores, the benchmark's 480 runs of 15 s made 17.6-33 runs/s on 2
+    workers against 48.6-56 on one, and a lone process used 1.98 cores for 55.5 runs/s
+    where one BLAS thread gives 58.2 on one core. A pool's parallelism is its processes;
+    Dask's own workers start with one BLAS thread for the same reason. Called in each
+    worker of :class:`ProcessExecutor` and in the ``evdiff`` command's process; a Python
+    caller's own process keeps its BLAS as it is."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1)
+
+
 def _worker_init(sweep_pid: int) -> None:
-    """Initializer of every process-pool worker: a daemon thread that ends the worker
-    when the sweep's process (or the worker's parent, the forkserver) is gone."""
+    """Initializer of every process-pool worker: one BLAS thread (:func:`one_blas_thread`),
+    and a daemon thread that ends the worker when the sweep's process (or the worker's
+    parent, the forkserver) is gone."""
+    one_blas_thread()
     threading.Thread(target=_watch_parent, args=(sweep_pid, os.getppid()), daemon=True,
                      name="evdiff-parent-watchdog").start()
 
