@@ -26,6 +26,8 @@ What is measured:
    states, CommonRoad's called over odeint's states) and how many each run needs.
 3. A user's controller in plain Python (an equal-torque PI speed loop class with the
    controller interface) through the Python path: real-time factor. Target >= 50x.
+3b. The Gymnasium environment's step rate (steps/s, a constant action, whole episodes):
+   no target; it must not fall between releases.
 4. Disk cache: from starting a new Python process to the end of its first 15 s run
    (``subprocess``, interpreter start included). Target <= 3 s.
 5. Sweep throughput (runs/s) on one set of runs (grid of sine steers of 15 s, 3
@@ -280,6 +282,31 @@ def bench_python_controller(repeats: int) -> dict:
                         max(1, repeats // 2))
     return {"best_s": best, "median_s": med, "rtf_best": DURATION_S / best, "rtf_median": DURATION_S / med,
             "stable": sol.stable, "builtin_python_path_best_s": bbest}
+
+
+# -- 3b. the Gymnasium environment's step rate ------------------------------------------------
+def bench_env(repeats: int) -> dict:
+    """Steps/s of ``TorqueVectoringEnv("fsae-ev", "step-0.1")`` (an agent at 100 Hz on the 1 kHz
+    plant: 10 plant samples a step) with a constant action, over whole episodes; thread CPU
+    time, best of ``repeats`` episodes. None if gymnasium is not installed."""
+    import numpy as np
+
+    try:
+        from evdiff.env import TorqueVectoringEnv
+    except ImportError:
+        return None
+    env = TorqueVectoringEnv("fsae-ev", "step-0.1")
+    action = np.full(env.action_space.shape, 0.1, dtype=np.float32)
+    per_step = []
+    for _ in range(repeats + 1):  # the first episode loads the compiled code
+        env.reset(seed=0)
+        n, done, t0 = 0, False, time.thread_time()
+        while not done:
+            _, _, terminated, truncated, _ = env.step(action)
+            n, done = n + 1, terminated or truncated
+        per_step.append((time.thread_time() - t0) / n)
+    best = min(per_step[1:])
+    return {"steps": n, "best_step_s": best, "steps_per_s": 1.0 / best}
 
 
 # -- 4. cold start of a new process ---------------------------------------------------------------
@@ -572,6 +599,17 @@ def report(res: dict, args) -> str:
         f"{verdict(py['rtf_median'] >= 50)} |")
     add(f"| built-in equal-torque through the Python path | {1e3 * py['builtin_python_path_best_s']:.0f} | | | |")
     add("")
+    if res.get("env"):
+        e = res["env"]
+        add("## 3b. The Gymnasium environment's step rate")
+        add("")
+        add(f"`TorqueVectoringEnv(\"fsae-ev\", \"step-0.1\")`, a constant action, whole episodes of {e['steps']} "
+            "steps (100 Hz agent, 10 plant samples a step); thread CPU time, best episode.")
+        add("")
+        add("| us per step | steps/s |")
+        add("|---|---|")
+        add(f"| {1e6 * e['best_step_s']:.1f} | {e['steps_per_s']:.0f} |")
+        add("")
     add("## 4. Disk cache: a new process to the end of its first run")
     add("")
     add(f"`python -c 'simulate(...)'` of the 15 s run in a subprocess, interpreter start included, "
@@ -705,6 +743,8 @@ def main(argv=None) -> int:
     res["commonroad"] = bench_commonroad(2 if args.quick else 3)
     print("3/5 Python controller ...", flush=True)
     res["python"] = bench_python_controller(3 if args.quick else 5)
+    print("3b Gymnasium environment ...", flush=True)
+    res["env"] = bench_env(3 if args.quick else 7)
     print("4/5 new process to first run ...", flush=True)
     res["cold_repeats"] = 3 if args.quick else 5
     res["cold"] = bench_cold_start(res["cold_repeats"])
