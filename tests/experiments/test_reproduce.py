@@ -368,3 +368,20 @@ def test_grip_window_follows_from_its_runs(results, report):
                 hi += 1
             assert (f"keeps all four from road_friction_scale {df['road_friction_scale'][lo]:g} to "
                     f"{df['road_friction_scale'][hi]:g}") in section
+        # each check's own extent around the car's grip, recomputed from the csv's columns
+        scale = df["road_friction_scale"]
+        for key in W.CHECKS:
+            ok = df[key].tolist()
+            if not ok[i]:
+                assert f"{key}: not at the car's own grip" in section
+                continue
+            lo = hi = i
+            while lo > 0 and ok[lo - 1]:
+                lo -= 1
+            while hi < len(ok) - 1 and ok[hi + 1]:
+                hi += 1
+            low = (f"from {scale[lo]:g} (fails at {scale[lo - 1]:g})" if lo > 0 else
+                   f"from {scale[lo]:g} or below (the scan's end)")
+            high = (f"to {scale[hi]:g} (fails at {scale[hi + 1]:g})" if hi < len(ok) - 1 else
+                    f"to {scale[hi]:g} or above (the scan's end)")
+            assert f"{key} {low} {high}" in section, key

@@ -296,6 +296,26 @@ def window_intro() -> list[str]:
         "edges lie between its last value and the next scanned one.", ""]
 
 
+def _extents(win) -> str:
+    """Over how much grip around the car's own each check holds, on its own, in words:
+    between which scanned values, and where its edge lies (between a value and the next
+    one scanned, or beyond the scan)."""
+    pts = win.points
+    parts = []
+    for key in W.CHECKS:
+        run = win.extent(key)
+        if run is None:
+            parts.append(f"{key}: not at the car's own grip")
+            continue
+        lo, hi = run
+        low = (f"from {pts[lo].road_friction_scale:g} (fails at {pts[lo - 1].road_friction_scale:g})" if lo > 0
+               else f"from {pts[lo].road_friction_scale:g} or below (the scan's end)")
+        high = (f"to {pts[hi].road_friction_scale:g} (fails at {pts[hi + 1].road_friction_scale:g})"
+                if hi < len(pts) - 1 else f"to {pts[hi].road_friction_scale:g} or above (the scan's end)")
+        parts.append(f"{key} {low} {high}")
+    return "Each result on its own, around the car's own grip: " + "; ".join(parts) + "."
+
+
 def window_section(win, label: str) -> list[str]:
     """One car's grip scan: checks (rows) x grip (columns) and its window in words."""
     pts = win.points
@@ -308,6 +328,8 @@ def window_section(win, label: str) -> list[str]:
     lines.append("| claims reproduced | " + " | ".join(f"{p.claims_held}/{win.n_claims}" for p in pts) + " |")
     lines.append("| stable runs | " + " | ".join(f"{p.stable_runs}/{len(SCENARIOS) * len(CONTROLLERS)}"
                                                 for p in pts) + " |")
+    lines.append("")
+    lines.append(_extents(win))
     lines.append("")
     w = win.window
     if w is None:

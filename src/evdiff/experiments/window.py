@@ -18,10 +18,12 @@ from evdiff.experiments import published as P
 from evdiff.experiments.paper import CONTROLLERS, SCENARIOS
 from evdiff.experiments.runs import records, run_matrix
 
-GRIP_STEPS = (-0.06, -0.03, -0.015, 0.0, 0.015, 0.03, 0.06)
+GRIP_STEPS = (-0.25, -0.15, -0.06, -0.03, -0.015, 0.0, 0.015, 0.03, 0.06, 0.15, 0.25)
 """Scanned road_friction_scale values, relative to the car's own: 1.5 % steps near it (a
-window 'a few percent wide' is resolved to about 1.5 %), 3 and 6 % to see where it ends;
-seven points, 72 runs beyond the car's own, a few seconds."""
+window 'a few percent wide' is resolved to about 1.5 %), 3 and 6 % to see where it ends, and
+15 and 25 % to find the edges of a result that holds across the near scan (fsae-ev-paper's
+stability verdicts held at every point of -6 % to +6 %); eleven points, 120 runs beyond the
+car's own, a few seconds."""
 
 E_BETA_FACTOR = 2.0
 """e_beta counts as the paper's when within this factor of its Table 2 value either way."""
@@ -74,19 +76,31 @@ class WindowResult:
     points: list  # WindowPoint, by increasing grip
     n_claims: int
 
+    def _around_own(self, holds) -> tuple[int, int] | None:
+        """(first, last) index of the contiguous run of points around the car's own at which
+        ``holds(point)``; None if it does not hold at the car's own grip."""
+        i = next(k for k, p in enumerate(self.points) if p.own)
+        if not holds(self.points[i]):
+            return None
+        lo = hi = i
+        while lo > 0 and holds(self.points[lo - 1]):
+            lo -= 1
+        while hi < len(self.points) - 1 and holds(self.points[hi + 1]):
+            hi += 1
+        return lo, hi
+
     @property
     def window(self) -> tuple[float, float] | None:
         """(lowest, highest) scanned grip of the contiguous run around the car's own at
         which every check holds; None if they do not all hold at the car's own grip."""
-        i = next(k for k, p in enumerate(self.points) if p.own)
-        if not self.points[i].holds:
-            return None
-        lo = hi = i
-        while lo > 0 and self.points[lo - 1].holds:
-            lo -= 1
-        while hi < len(self.points) - 1 and self.points[hi + 1].holds:
-            hi += 1
-        return self.points[lo].road_friction_scale, self.points[hi].road_friction_scale
+        run = self._around_own(lambda p: p.holds)
+        return None if run is None else (self.points[run[0]].road_friction_scale,
+                                         self.points[run[1]].road_friction_scale)
+
+    def extent(self, key: str) -> tuple[int, int] | None:
+        """The (first, last) index of the scanned points around the car's own grip over which
+        the one check ``key`` holds; None if it does not hold at the car's own grip."""
+        return self._around_own(lambda p: p.checks[key])
 
     def frame(self):
         """One row per scanned grip: road_friction_scale, own, each check, all, claims, stable runs."""
