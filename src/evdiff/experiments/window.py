@@ -18,14 +18,13 @@ from evdiff.experiments import published as P
 from evdiff.experiments.paper import CONTROLLERS, SCENARIOS
 from evdiff.experiments.runs import records, run_matrix
 
-GRIP_STEPS = (-0.15, -0.06, -0.03, -0.015, 0.0, 0.015, 0.03, 0.06, 0.15)
+GRIP_STEPS = (-0.06, -0.03, -0.015, 0.0, 0.015, 0.03, 0.06)
 """Scanned road_friction_scale values, relative to the car's own: 1.5 % steps near it (a
-window 'a few percent wide' is resolved to about 1.5 %), 3 and 6 % to see where it ends, and
-15 % to find the edges of a result that holds across the near scan (fsae-ev-paper's
-stability verdicts held at every point of -6 % to +6 %, and end between 6 and 15 % either
-way). Nine points, 96 runs beyond the car's own, a few seconds; a wider scan costs
-`evdiff reproduce` ~2.5 s per two points on two cores (and its one-minute budget from an
-empty cache)."""
+window 'a few percent wide' is resolved to about 1.5 %), 3 and 6 % to see where it ends;
+seven points, 72 runs beyond the car's own, a few seconds. (Chosen against `evdiff
+reproduce`'s one minute from an empty cache on two cores: two more points at +-15 %, which
+find fsae-ev-paper's stability edges between 6 and 15 % either way, cost ~2.5 s and took the
+cold run from 50-52 s to 56-60 s.)"""
 
 E_BETA_FACTOR = 2.0
 """e_beta counts as the paper's when within this factor of its Table 2 value either way."""
