@@ -145,16 +145,23 @@ advice to truncate: otherwise the rare draw beyond it fails its run in the middl
 
 
 def _support_ends(d: "Distribution") -> list:
-    """((name,), value) of the ends a continuous distribution's draws reach: low and high of a
-    uniform or loguniform, the bounds of a truncated normal, and mean -/+ NORMAL_REACH_STD
-    std on a side a normal leaves open. Checked against the parameter's field before any run,
-    so that no draw can fail its run."""
+    """(name, value, note) of the ends a continuous distribution's draws reach: low and high
+    of a uniform or loguniform, the bounds of a truncated normal, and mean -/+
+    NORMAL_REACH_STD std on a side a normal leaves open (its note says so, for the error).
+    Checked against the parameter's field before any run, so that no draw can fail its run."""
     if d.dist == "choice":
         return []
     if d.dist in ("uniform", "loguniform"):
-        return [(("low",), d.low), (("high",), d.high)]
-    return [(("low",), d.low) if d.low is not None else (("mean",), d.mean - NORMAL_REACH_STD * d.std),
-            (("high",), d.high) if d.high is not None else (("mean",), d.mean + NORMAL_REACH_STD * d.std)]
+        return [("low", d.low, ""), ("high", d.high, "")]
+
+    def reach(sign: str, bound):
+        if bound is not None:
+            return ("low" if sign == "-" else "high"), bound, ""
+        v = d.mean + (-1.0 if sign == "-" else 1.0) * NORMAL_REACH_STD * d.std
+        return "mean", v, (f" (at {v:g}, mean {sign} {NORMAL_REACH_STD:g} std: an untruncated normal's draws reach "
+                           f"it about once in 1e9; truncate it with 'low'/'high' inside the bound)")
+
+    return [reach("-", d.low), reach("+", d.high)]
 
 
 class MonteCarlo(_Model):
@@ -438,18 +445,20 @@ class ResolvedSpec:
                               f"{_kind(first)}s ({first!r} at {'.'.join(map(str, first_loc))})")
 
     def _each_value(self):
-        """(column, loc, value) of every fixed and grid value and every choice of a draw."""
+        """(column, loc, value, note) of every fixed and grid value, every choice of a draw and
+        each end a continuous draw reaches (:func:`_support_ends`; ``note`` says where such a
+        value comes from, for the error; "" otherwise)."""
         spec = self.spec
         for k, v in spec.fixed.items():
-            yield self.columns[k], ("fixed", k), v
+            yield self.columns[k], ("fixed", k), v, ""
         for k, vs in spec.grid.items():
             for i, v in enumerate(vs):
-                yield self.columns[k], ("grid", k, i), v
+                yield self.columns[k], ("grid", k, i), v, ""
         for k, d in (spec.monte_carlo.parameters.items() if spec.monte_carlo else ()):
             for i, v in enumerate(d.values if d.dist == "choice" else ()):
-                yield self.columns[k], ("monte_carlo", "parameters", k, "values", i), v
-            for loc, v in _support_ends(d):
-                yield self.columns[k], ("monte_carlo", "parameters", k, *loc), v
+                yield self.columns[k], ("monte_carlo", "parameters", k, "values", i), v, ""
+            for name, v, note in _support_ends(d):
+                yield self.columns[k], ("monte_carlo", "parameters", k, name), v, note
 
     def _check_each_value(self, fail) -> None:
         """Each value against its own field's bounds and plausible range, on the base with the
@@ -470,16 +479,7 @@ class ResolvedSpec:
         scen = {**self.scenario.model_dump(), **{c.split(".", 1)[1]: v for c, v in fixed.items()
                                                  if c.startswith("scenario.")}}
         builtin = [c for c in self.spec.controllers if c in names()]
-        plain_fail = fail
-
-        def fail(loc, msg):  # noqa: F811 (the draws' reach of a normal says where its value comes from)
-            if loc[0] == "monte_carlo" and loc[-1] == "mean":
-                msg += (f" (at {v:g}, mean {'-' if v < mean else '+'} {NORMAL_REACH_STD:g} std: an untruncated normal's "
-                        f"draws reach it about once in 1e9; truncate it with 'low'/'high' inside the bound)")
-            plain_fail(loc, msg)
-
-        for col, loc, v in self._each_value():
-            mean = self.spec.monte_carlo.parameters[loc[2]].mean if loc[0] == "monte_carlo" else None
+        for col, loc, v, note in self._each_value():  # note: where a value a draw reaches comes from
             prefix, key = col.split(".", 1)
             if prefix == "scenario":
                 try:
@@ -487,20 +487,20 @@ class ResolvedSpec:
                 except ValidationError as err:
                     own = [e for e in err.errors() if e["loc"] and str(e["loc"][0]) == key]
                     if own:
-                        fail(loc, f"{v!r}: {problem(own[0], show_input=False)}")
+                        fail(loc, f"{v!r}: {problem(own[0], show_input=False)}{note}")
             elif prefix == "vehicle":
                 try:
                     vehicle.replace(**{key: v})
                 except EvdiffInputError as exc:
                     if f"field '{key}'" in str(exc):
-                        fail(loc, str(exc))
+                        fail(loc, str(exc) + note)
             else:
                 for c in builtin:  # (a user's class takes its settings as it likes)
                     try:
                         make_controller(c, **{key: v}).settings(vehicle)
                     except ValueError as exc:
                         if f": setting '{key}':" in str(exc):  # not "unknown setting": another's section
-                            fail(loc, str(exc))
+                            fail(loc, str(exc) + note)
 
     def _check_simulation(self, fail) -> None:
         """The simulation options every run takes, once before any run (a bad sensors file, an
